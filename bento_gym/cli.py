@@ -1,0 +1,54 @@
+"""The ``bento-gym`` command line: one subcommand per module in :mod:`bento_gym.commands`.
+
+Each subcommand module defines ``HELP`` (one line), ``configure(parser)`` adding its
+arguments, and ``main(args) -> int``. A ``ValueError`` or ``FileNotFoundError``
+raised by a subcommand is bad input: it is printed as one line, with exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+__all__ = ["main"]
+
+SUBCOMMANDS: dict[str, str] = {
+    "run": "Run an experiment config's grid (representations x dims x seeds x streams).",
+    "bench": "Measure Table I and per-step latency of coders and learners.",
+    "simulate": "Simulate the Bento Arm sorting session and write streams as Parquet.",
+    "plot": "Redraw the figures and tables of a finished run from DIR/results.parquet.",
+    "render": "Render a sorting trial of the simulated arm to a video or GIF.",
+}
+
+
+def _build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="bento-gym",
+        description="Bento Arm sensor streams, sparse coders and GVF learners: "
+        "reproduce Travnik & Pilarski (ICORR 2017) and go past it.",
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for name, help_text in SUBCOMMANDS.items():
+        module = importlib.import_module(f"bento_gym.commands.{name}")
+        sub_parser = sub.add_parser(name, help=help_text, description=help_text)
+        module.configure(sub_parser)
+        sub_parser.set_defaults(_module=module)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Parse ``argv`` and run the chosen subcommand; return its exit code."""
+    args = _build_parser().parse_args(argv)
+    try:
+        return int(args._module.main(args) or 0)
+    except (ValueError, FileNotFoundError) as exc:  # bad input: one line, no traceback
+        print(f"bento-gym {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"bento-gym {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

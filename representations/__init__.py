@@ -1,0 +1,1 @@
+"""representations: sparse feature coders (tile coding, Kanerva, selective Kanerva)."""

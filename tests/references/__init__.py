@@ -1,0 +1,1 @@
+"""Slow, obviously correct reference implementations that the kernels are tested against."""
