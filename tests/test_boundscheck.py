@@ -39,3 +39,18 @@ def test_kernel_suite_passes_with_boundscheck(suite, tmp_path):
         text=True,
     )
     assert result.returncode == 0, result.stdout[-4000:] + result.stderr[-2000:]
+
+
+def test_boundscheck_variable_turns_an_overrun_into_index_error(tmp_path):
+    """The mechanism the suites rely on: with the variable set, an overrun raises."""
+    code = (
+        "import numba, numpy as np\n"
+        "f = numba.njit(lambda a, i: a[i])\n"
+        "try:\n"
+        "    f(np.zeros(3), 3)\n"
+        "except IndexError:\n"
+        "    print('raised')\n"
+    )
+    env = dict(os.environ, NUMBA_BOUNDSCHECK="1", NUMBA_CACHE_DIR=str(tmp_path))
+    result = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    assert result.stdout.strip() == "raised", result.stderr
