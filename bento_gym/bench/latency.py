@@ -1,0 +1,63 @@
+"""Per-step latency, split into encode and learn, at the paper's best setting and typical TC.
+
+A prosthesis controller runs at ~30 Hz, so the worst case matters as much as the median:
+each setting runs >= 10**4 full online steps after a warm-up that compiles every kernel, and
+reports the median, 99th percentile and maximum of the encode, the learner update and the
+whole step.
+"""
+
+from __future__ import annotations
+
+import gc
+
+from .timing import summarize_ns
+from .workloads import Setting, build, observations, prefault, time_steps
+
+__all__ = ["SETTINGS", "report", "run"]
+
+# The paper's best setting (12-D SKC, K=8000, eta=0.025) and two typical tile coders.
+SETTINGS: tuple[Setting, ...] = (
+    Setting("skc", 12, 8000, eta=0.025),
+    Setting("tc", 12, 2**20, tilings=16),
+    Setting("tc", 2, 2**12, tilings=8),
+)
+STEPS = 20_000
+QUICK_STEPS = 500
+
+
+def run(quick: bool = False, seed: int = 0) -> dict:
+    """Latency of each of :data:`SETTINGS` over ``STEPS`` steps (``QUICK_STEPS`` if quick)."""
+    n = QUICK_STEPS if quick else STEPS
+    rows = []
+    for setting in SETTINGS:
+        gc.collect()
+        coder, learner = build(setting, seed)
+        prefault(coder, learner)
+        samples = time_steps(coder, learner, observations(setting.dims, 4096, seed), n=n)
+        rows.append(
+            {
+                "setting": setting.label(),
+                "representation": setting.representation,
+                "dims": setting.dims,
+                "n_features": int(coder.n_features),
+                "n_active": int(coder.n_active),
+                **{part: summarize_ns(samples[part]) for part in ("encode", "learn", "step")},
+            }
+        )
+    return {"steps": n, "rows": rows}
+
+
+def report(result: dict) -> str:
+    """The latency table as text (microseconds)."""
+    lines = [
+        f"Per-step latency over {result['steps']:,} steps, one core (us)",
+        f"{'setting':<44}{'part':>8}{'median':>10}{'p99':>10}{'max':>10}",
+    ]
+    for row in result["rows"]:
+        for part in ("encode", "learn", "step"):
+            s = row[part]
+            name = row["setting"] if part == "encode" else ""
+            lines.append(
+                f"{name:<44}{part:>8}{s['median_us']:>10.2f}{s['p99_us']:>10.2f}{s['max_us']:>10.1f}"
+            )
+    return "\n".join(lines)

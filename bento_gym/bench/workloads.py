@@ -1,0 +1,225 @@
+"""The online step every benchmark times: encode one observation, then one learner update.
+
+A :class:`Setting` names a coder configuration (our TC or SKC on the unit cube);
+:func:`build` makes the coder and a true online TD(lambda) learner for it; :func:`time_steps`
+runs the full online step many times and records encode, learn and whole-step durations.
+Observations are uniform in the unit cube from a seeded generator: SKC's cost does not depend
+on where the observation falls, and TC's depends only on the number of tilings.
+"""
+
+from __future__ import annotations
+
+import gc
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from .timing import summarize_ns
+
+__all__ = [
+    "GAMMA",
+    "LAMBDA",
+    "Setting",
+    "build",
+    "footprint_bytes",
+    "kanerva_coder",
+    "learner_for",
+    "measure_step",
+    "observations",
+    "prefault",
+    "tc_tiles",
+    "tile_coder",
+    "time_steps",
+]
+
+# The paper's GVF (section IV): predict 10 steps ahead with gamma = 0.9, lambda = 0.99.
+GAMMA = 0.9
+LAMBDA = 0.99
+
+
+@dataclass(frozen=True)
+class Setting:
+    """One coder configuration on the unit cube ``[0, 1]**dims``.
+
+    Attributes:
+        representation: ``"tc"`` (tile coding) or ``"skc"`` (selective Kanerva coding).
+        dims: number of input dimensions.
+        n_features: TC memory size (features after hashing) or the number of SKC prototypes.
+        tilings: TC tilings (the active features per step); unused by SKC.
+        eta: SKC activation ratio, ``floor(n_features * eta)`` active; unused by TC.
+    """
+
+    representation: str
+    dims: int
+    n_features: int
+    tilings: int = 16
+    eta: float = 0.025
+
+    def __post_init__(self) -> None:
+        if self.representation not in ("tc", "skc"):
+            raise ValueError(f"representation must be 'tc' or 'skc', got {self.representation!r}")
+        if self.dims < 1 or self.n_features < 1 or self.tilings < 1:
+            raise ValueError("dims, n_features and tilings must be >= 1")
+
+    def label(self) -> str:
+        """Short human-readable name, e.g. ``skc 12-D K=8000``."""
+        if self.representation == "tc":
+            return f"tc {self.dims}-D {self.tilings} tilings, {self.n_features} features"
+        return f"skc {self.dims}-D K={self.n_features} eta={self.eta}"
+
+
+def tc_tiles(n_features: int, dims: int, tilings: int) -> int:
+    """Tiles per dimension so that the tilings hold at least ``n_features`` tiles (at least 2).
+
+    Hashing then folds ``tilings * tiles**dims`` tiles into ``n_features``, so every feature
+    can be reached and the memory size is the number of features, as in the paper's Table I.
+    """
+    return max(2, math.ceil((n_features / tilings) ** (1.0 / dims) - 1e-9))
+
+
+def build(setting: Setting, seed: int = 0) -> tuple[object, object]:
+    """Our coder for ``setting`` on the unit cube and a true online TD(lambda) learner for it."""
+    if setting.representation == "tc":
+        tiles = tc_tiles(setting.n_features, setting.dims, setting.tilings)
+        coder = tile_coder(setting.dims, tiles, setting.tilings, setting.n_features)
+    else:
+        coder = kanerva_coder(setting.dims, setting.n_features, setting.eta, seed)
+    return coder, learner_for(coder)
+
+
+def tile_coder(dims: int, tiles: int, tilings: int, memory_size: int) -> object:
+    """Our :class:`representations.TileCoder` on the unit cube, hashed into ``memory_size``."""
+    from representations import TileCoder
+
+    return TileCoder(np.zeros(dims), np.ones(dims), tiles, tilings, memory_size=memory_size)
+
+
+def kanerva_coder(dims: int, n_prototypes: int, eta: float, seed: int) -> object:
+    """Our :class:`representations.SelectiveKanervaCoder` on the unit cube."""
+    from representations import SelectiveKanervaCoder
+
+    return SelectiveKanervaCoder(np.zeros(dims), np.ones(dims), n_prototypes, eta, seed)
+
+
+def learner_for(coder: object) -> object:
+    """A true online TD(lambda) learner sized for ``coder`` (step size 0.1 / active features)."""
+    from agents import TrueOnlineTD
+
+    return TrueOnlineTD(coder.n_features, alpha=0.1 / coder.n_active, lam=LAMBDA)
+
+
+def observations(dims: int, n: int, seed: int = 0) -> np.ndarray:
+    """``n`` observations uniform in ``[0, 1]**dims`` (float64, C order)."""
+    return np.random.default_rng(seed).random((n, dims))
+
+
+def footprint_bytes(*objects: object) -> int:
+    """Bytes held in numpy arrays by ``objects``: their array attributes, one level deep.
+
+    Benchmarks use it to bound memory; it counts what the objects keep, not transient buffers.
+    """
+    return sum(array.nbytes for array in _arrays(objects))
+
+
+def _arrays(objects: tuple[object, ...]) -> list[np.ndarray]:
+    """Distinct numpy arrays among the attributes of ``objects`` and of their attributes."""
+    found: dict[int, np.ndarray] = {}
+    for obj in objects:
+        for value in _attributes(obj):
+            inner = [] if isinstance(value, np.ndarray) else _attributes(value)
+            for candidate in (value, *inner):
+                if isinstance(candidate, np.ndarray):
+                    found.setdefault(id(candidate), candidate)
+    return list(found.values())
+
+
+def _attributes(obj: object) -> list[object]:
+    values = list(getattr(obj, "__dict__", {}).values())
+    for cls in type(obj).__mro__:
+        for name in getattr(cls, "__slots__", ()):
+            if hasattr(obj, name):
+                values.append(getattr(obj, name))
+    return values
+
+
+def time_steps(
+    coder: object, learner: object, xs: np.ndarray, n: int, warmup: int = 10
+) -> dict[str, np.ndarray]:
+    """Run ``warmup`` untimed then ``n`` timed full online steps; durations in ns.
+
+    Step ``t`` encodes ``xs[t % len(xs)]`` and updates ``learner`` with the cumulant ``x[0]``.
+    The warm-up compiles every kernel, so no JIT compilation happens inside the timed loop.
+
+    Returns:
+        ``{"encode": ..., "learn": ..., "step": ...}``, each an int64 array of length ``n``.
+    """
+    if n < 1 or warmup < 1:
+        raise ValueError(f"n and warmup must be >= 1, got n={n}, warmup={warmup}")
+    m = len(xs)
+    learner.start(coder.encode(xs[0]))
+    for t in range(warmup):
+        x = xs[t % m]
+        learner.step(x[0], GAMMA, coder.encode(x))
+    encode = np.empty(n, dtype=np.int64)
+    learn = np.empty(n, dtype=np.int64)
+    clock = time.perf_counter_ns
+    gc.collect()
+    for t in range(n):
+        x = xs[t % m]
+        t0 = clock()
+        indices = coder.encode(x)
+        t1 = clock()
+        learner.step(x[0], GAMMA, indices)
+        t2 = clock()
+        encode[t] = t1 - t0
+        learn[t] = t2 - t1
+    return {"encode": encode, "learn": learn, "step": encode + learn}
+
+
+def prefault(*objects: object) -> None:
+    """Touch every memory page of the arrays ``objects`` hold (see :func:`footprint_bytes`).
+
+    ``np.zeros`` maps memory lazily; without this a large weight vector page-faults on first
+    use inside the timed loop, which a controller in its steady state never does.
+    """
+    for array in _arrays(objects):
+        flat = array.reshape(-1).view(np.uint8) if array.flags.c_contiguous else None
+        if flat is not None and flat.size:
+            flat[::4096] = flat[::4096]
+
+
+def measure_step(
+    coder: object,
+    learner: object,
+    dims: int,
+    measure_s: float,
+    min_steps: int,
+    max_steps: int,
+    seed: int = 0,
+) -> dict:
+    """Median, p99 and max of the full step of ``coder`` + ``learner``, in microseconds.
+
+    Prefaults their memory, compiles and probes with a few steps, then times as many steps
+    as fit in ``measure_s`` seconds, clipped to ``[min_steps, max_steps]``.
+
+    Returns:
+        ``n_features``, ``n_active``, ``bytes`` held, ``steps`` timed, and the step's
+        ``median_us``, ``p99_us`` and ``max_us``.
+    """
+    prefault(coder, learner)
+    xs = observations(dims, 256, seed)
+    probe = time_steps(coder, learner, xs, n=1, warmup=2)
+    estimate_s = max(float(probe["step"][0]) / 1e9, 1e-7)
+    n = int(np.clip(measure_s / estimate_s, min_steps, max_steps))
+    summary = summarize_ns(time_steps(coder, learner, xs, n=n, warmup=2)["step"])
+    return {
+        "n_features": int(coder.n_features),
+        "n_active": int(coder.n_active),
+        "bytes": footprint_bytes(coder, learner),
+        "steps": summary["n"],
+        "median_us": summary["median_us"],
+        "p99_us": summary["p99_us"],
+        "max_us": summary["max_us"],
+    }
