@@ -1,0 +1,231 @@
+"""Figures and tables of a finished sweep, drawn from ``DIR/results.parquet`` (seaborn).
+
+* ``fig4.png``: the paper's Fig. 4. Top: MAE on the last 10% of the stream against the
+  number of features (log x), one line per representation x dims, the mean and its standard
+  error over prototype seeds, streams (and, for tile coding, the tile/tiling configurations
+  with that many features). Bottom: median time per online step against features (log-log),
+  with the 100 ms line.
+* ``prediction_trace.png``: predicted and realised return of the cumulant over the end of a
+  stream, for the best configuration of each representation at the highest dimension.
+* ``table1.md`` / ``table1.csv``: Table I, the largest number of features whose step fits in
+  100 ms, *extrapolated*: for each representation x dims and each (seed, stream), a straight
+  line is fitted to median step time against features over the sweep and solved for 100 ms;
+  mean and std over the fits. Where the time does not grow with features, or the solution
+  would not fit in this machine's memory, the bound is memory (``bound = "memory"``, the
+  number is the memory cap). ``bento-gym bench`` measures it directly, by search.
+* ``best.md`` / ``best.csv``: the best configuration (lowest mean MAE) per representation x
+  dims. Diverged runs are left out of every figure and table (and counted in ``best``).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import seaborn as sns
+from matplotlib.figure import Figure
+
+from agents import plot_predictions
+
+__all__ = ["PAPER_TABLE1", "STEP_BUDGET_US", "best_table", "draw_all", "markdown_table", "table1"]
+
+STEP_BUDGET_US = 100_000.0
+"""The paper's real-time budget for one step: 100 ms."""
+
+PAPER_TABLE1: dict[tuple[str, int], tuple[float, float]] = {
+    ("tc", 2): (247439, 302),
+    ("tc", 8): (244496, 534),
+    ("tc", 12): (245724, 620),
+    ("skc", 2): (19333, 236),
+    ("skc", 8): (12960, 198),
+    ("skc", 12): (10883, 165),
+}
+"""Table I of Travnik & Pilarski (2017): (mean, std) of the max features within 100 ms."""
+
+_NAMES = {"tc": "TC", "skc": "SKC", "skc_real": "real-valued SKC", "kanerva": "Kanerva"}
+# Bytes per feature of the learner (weights, trace and bookkeeping, float64) and per
+# prototype coordinate (SKC stores prototypes compactly): a cap on what can be held in RAM.
+_LEARNER_BYTES_PER_FEATURE = 32
+_PROTOTYPE_BYTES_PER_DIM = 8
+
+
+def _ok(results: pd.DataFrame) -> pd.DataFrame:
+    ok = results[~results["diverged"]].copy()
+    ok["coder"] = ok["representation"].map(_NAMES)
+    ok["step_ms"] = ok["step_median_us"] / 1e3
+    return ok
+
+
+def _memory_cap(representation: str, dims: int) -> int:
+    ram = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    per_feature = _LEARNER_BYTES_PER_FEATURE
+    if representation != "tc":
+        per_feature += _PROTOTYPE_BYTES_PER_DIM * dims
+    return int(ram // per_feature)
+
+
+def table1(results: pd.DataFrame) -> pd.DataFrame:
+    """Table I extrapolated from a sweep's measured step times (see the module docstring).
+
+    Args:
+        results: A results table.
+
+    Returns:
+        One row per representation x dims: ``max_features`` mean and std, ``bound``, the
+        number of fits, the largest size run, and the paper's numbers where it has them.
+    """
+    rows = []
+    ok = _ok(results)
+    for (rep, dims), group in ok.groupby(["representation", "dims"], sort=True):
+        cap = _memory_cap(rep, int(dims))
+        estimates = []
+        for _, fit in group.groupby(["seed", "stream"]):
+            x = fit["n_features"].to_numpy(np.float64)
+            y = fit["step_median_us"].to_numpy(np.float64)
+            if np.unique(x).size < 2:
+                continue
+            slope, intercept = np.polyfit(x, y, 1)
+            at_budget = (STEP_BUDGET_US - intercept) / slope if slope > 0 else np.inf
+            estimates.append(min(at_budget, cap))
+        est = np.asarray(estimates, np.float64)
+        paper = PAPER_TABLE1.get((rep, int(dims)), (np.nan, np.nan))
+        mean = float(est.mean()) if est.size else np.nan
+        rows.append(
+            {
+                "representation": rep,
+                "dims": int(dims),
+                "max_features_mean": mean,
+                "max_features_std": float(est.std(ddof=1)) if est.size > 1 else np.nan,
+                "bound": "memory" if est.size and np.all(est >= cap) else "time",
+                "fits": int(est.size),
+                "largest_run": int(group["n_features"].max()),
+                "paper_mean": paper[0],
+                "paper_std": paper[1],
+                "ratio_to_paper": mean / paper[0],
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def best_table(results: pd.DataFrame) -> pd.DataFrame:
+    """The configuration with the lowest mean MAE for each representation x dims.
+
+    Args:
+        results: A results table.
+
+    Returns:
+        One row per representation x dims with the configuration, its feature count, MAE
+        mean and standard error over seeds and streams, step time, and diverged-run count.
+    """
+    config_cols = ["representation", "dims", "tiles", "tilings", "memory", "prototypes", "eta"]
+    config_cols += ["radius"]
+    ok = _ok(results)
+    stats = (
+        ok.groupby(config_cols, dropna=False)
+        .agg(
+            n_features=("n_features", "first"),
+            mae=("mae", "mean"),
+            mae_se=("mae", "sem"),
+            mae_normalised=("mae_normalised", "mean"),
+            step_median_us=("step_median_us", "median"),
+            runs=("mae", "size"),
+        )
+        .reset_index()
+    )
+    best = stats.loc[stats.groupby(["representation", "dims"])["mae"].idxmin()]
+    diverged = results.groupby(["representation", "dims"])["diverged"].sum().rename("diverged")
+    best = best.merge(diverged.reset_index(), on=["representation", "dims"], how="left")
+    return best.drop(columns=[c for c in config_cols[2:] if best[c].isna().all()])
+
+
+def _fig4(results: pd.DataFrame, path: Path, title: str) -> None:
+    ok = _ok(results)
+    fig = Figure(figsize=(8, 9), layout="constrained")
+    top, bottom = fig.subplots(2, 1, sharex=True)
+    style = {"hue": "coder", "style": "dims", "markers": True, "dashes": False}
+    sns.lineplot(data=ok, x="n_features", y="mae", errorbar="se", ax=top, **style)
+    sns.lineplot(data=ok, x="n_features", y="step_ms", errorbar="se", ax=bottom, **style)
+    top.set_xscale("log")
+    top.set_ylabel(f"MAE, last 10% ({ok['cumulant'].iloc[0]}, rad)")
+    top.set_title(f"{title}: prediction error and time per step")
+    bottom.set_yscale("log")
+    bottom.axhline(STEP_BUDGET_US / 1e3, color="tab:blue", linestyle="--", label="100 ms")
+    bottom.set_ylabel("median time per step (ms)")
+    bottom.set_xlabel("number of features")
+    bottom.legend(fontsize="small")
+    top.legend(fontsize="small")
+    fig.savefig(path, dpi=110)
+
+
+def _trace_figure(results: pd.DataFrame, out: Path, path: Path) -> None:
+    ok = _ok(results)
+    dims = int(ok["dims"].max())
+    chosen = []
+    for rep, group in ok[ok["dims"] == dims].groupby("representation", sort=True):
+        config = best_table(group).iloc[0]
+        match = group
+        for col in ("tiles", "tilings", "memory", "prototypes", "eta", "radius"):
+            if col in config.index and pd.notna(config[col]):
+                match = match[match[col] == config[col]]
+        run = match.sort_values(["stream", "seed"]).iloc[0]
+        chosen.append((rep, run))
+    fig = Figure(figsize=(10, 3.2 * len(chosen)), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(len(chosen), 1, squeeze=False)[:, 0])
+    for ax, (rep, run) in zip(axes, chosen, strict=True):
+        trace = pd.read_parquet(out / "traces" / f"{run['run_id']}.parquet")
+        plot_predictions(trace, ax=ax)
+        ax.set_title(
+            f"{_NAMES[rep]} {dims}D, {int(run['n_features'])} features "
+            f"(stream {int(run['stream'])}): MAE {run['mae']:.4f}"
+        )
+    fig.savefig(path, dpi=110)
+
+
+def _cell(value: object) -> str:
+    if isinstance(value, float | np.floating):
+        return "" if np.isnan(value) else f"{value:.4g}"
+    return "" if value is pd.NA else str(value)
+
+
+def markdown_table(df: pd.DataFrame) -> str:
+    """A DataFrame as a GitHub Markdown table (floats to 4 significant digits)."""
+    lines = ["| " + " | ".join(map(str, df.columns)) + " |", "|" + "---|" * len(df.columns)]
+    for row in df.itertuples(index=False):
+        lines.append("| " + " | ".join(_cell(v) for v in row) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def _write_table(df: pd.DataFrame, stem: Path) -> None:
+    df.to_csv(stem.with_suffix(".csv"), index=False)
+    stem.with_suffix(".md").write_text(markdown_table(df))
+
+
+def draw_all(out: str | Path, title: str | None = None) -> list[Path]:
+    """Draw every figure and table of a results directory from its ``results.parquet``.
+
+    Args:
+        out: The results directory.
+        title: Figure title (default: the directory's name).
+
+    Returns:
+        The files written.
+
+    Raises:
+        FileNotFoundError: ``out/results.parquet`` does not exist.
+        ValueError: No run in the results converged.
+    """
+    out = Path(out)
+    results = pd.read_parquet(out / "results.parquet")
+    if not (~results["diverged"]).any():
+        raise ValueError(f"{out}/results.parquet: every run diverged; nothing to plot")
+    title = title or out.name
+    written = [out / "fig4.png", out / "prediction_trace.png", out / "table1", out / "best"]
+    _fig4(results, written[0], title)
+    _trace_figure(results, out, written[1])
+    _write_table(table1(results), written[2])
+    _write_table(best_table(results), written[3])
+    return [written[0], written[1]] + [
+        p.with_suffix(s) for p in written[2:] for s in (".md", ".csv")
+    ]

@@ -1,0 +1,234 @@
+"""Run a config's grid on local cores or on a Dask cluster, resumably.
+
+Layout of a results directory ``DIR``:
+
+* ``DIR/experiment.json``: the fields that change a run's numbers but not its id (trials,
+  the GVF, the run options); resuming with different ones is refused.
+* ``DIR/streams/``: the simulated streams, one Parquet file per seed (cached).
+* ``DIR/runs/<run_id>.parquet``: one results row per finished run, written atomically
+  (temporary file, then :func:`os.replace`) the moment the run finishes; its prediction trace
+  is in ``DIR/traces/<run_id>.parquet`` (and its whole log in ``DIR/logs/`` if asked), written
+  before the row, so an existing row means a complete run.
+* ``DIR/results.parquet``: all rows of the grid, in grid order, assembled at the end.
+
+A sweep killed at any point is resumed by running the same command again: runs whose row
+exists are skipped, the others are run. Both backends call the same
+:func:`~bento_gym.experiment.tasks.run_task`; results are written by the driver process, so a
+remote cluster needs no shared file system (streams are sent to the workers once).
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import json
+import os
+import sys
+from collections.abc import Callable, Iterable
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+from tqdm import tqdm
+
+from bento_gym.experiment.config import ExperimentConfig
+from bento_gym.experiment.grid import RunSpec, expand
+from bento_gym.experiment.tasks import run_task
+from bento_gym.streams import read_stream, simulate_streams
+
+__all__ = ["BACKENDS", "read_results", "run_experiment", "write_parquet_atomic"]
+
+BACKENDS: tuple[str, ...] = ("local", "dask")
+
+_INT_COLUMNS = ("tiles", "tilings", "memory", "prototypes")
+_FLOAT_COLUMNS = ("eta", "radius")
+
+
+def write_parquet_atomic(df: pd.DataFrame, path: Path) -> None:
+    """Write ``df`` to ``path`` so that readers see the old file or the whole new one."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    df.to_parquet(tmp, index=False)
+    os.replace(tmp, path)
+
+
+def _row_frame(row: dict[str, Any]) -> pd.DataFrame:
+    """One results row with fixed dtypes (nullable ints for fields a coder does not have)."""
+    frame = pd.DataFrame([row])
+    for col in _INT_COLUMNS:
+        frame[col] = frame[col].astype("Int64")
+    for col in _FLOAT_COLUMNS:
+        frame[col] = frame[col].astype("float64")
+    return frame
+
+
+def _save_run(out: Path, result: dict[str, Any]) -> None:
+    run_id = result["row"]["run_id"]
+    write_parquet_atomic(result["trace"], out / "traces" / f"{run_id}.parquet")
+    if result["log"] is not None:
+        write_parquet_atomic(result["log"], out / "logs" / f"{run_id}.parquet")
+    write_parquet_atomic(_row_frame(result["row"]), out / "runs" / f"{run_id}.parquet")
+
+
+def _check_fingerprint(out: Path, config: ExperimentConfig) -> None:
+    fingerprint = {
+        "trials": config.streams.trials,
+        "gvf": asdict(config.gvf),
+        "run": asdict(config.run),
+    }
+    path = out / "experiment.json"
+    if path.exists():
+        before = json.loads(path.read_text())
+        for key, value in fingerprint.items():
+            if before.get(key) != value:
+                raise ValueError(
+                    f"--out {out}: was run with a different {key} ({before.get(key)}), "
+                    f"so its runs cannot be resumed with {value}; use another --out"
+                )
+        return
+    out.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(json.dumps(fingerprint, indent=2) + "\n")
+    os.replace(tmp, path)
+
+
+def _run_local(
+    pending: list[RunSpec],
+    streams: dict[int, Path],
+    jobs: int,
+    on_done: Callable[[dict[str, Any]], None],
+) -> None:
+    if jobs == 1:
+        for spec in pending:
+            on_done(run_task(spec, streams[spec.stream]))
+        return
+    with cf.ProcessPoolExecutor(max_workers=jobs) as pool:
+        futures = [pool.submit(run_task, spec, streams[spec.stream]) for spec in pending]
+        try:
+            for future in cf.as_completed(futures):
+                on_done(future.result())
+        except BaseException:
+            pool.shutdown(wait=True, cancel_futures=True)
+            raise
+
+
+def _run_dask(
+    pending: list[RunSpec],
+    streams: dict[int, Path],
+    scheduler: str,
+    on_done: Callable[[dict[str, Any]], None],
+) -> None:
+    try:
+        from distributed import Client, as_completed
+    except ImportError:
+        raise ValueError(
+            "--backend dask needs the cluster extra: pip install 'bento-gym[cluster]'"
+        ) from None
+    with Client(scheduler) as client:
+        needed = sorted({spec.stream for spec in pending})
+        data = {seed: client.scatter(read_stream(streams[seed]), broadcast=True) for seed in needed}
+        futures = [
+            client.submit(run_task, spec, data[spec.stream], key=f"bento-gym-{spec.run_id}")
+            for spec in pending
+        ]
+        try:
+            for future in as_completed(futures):
+                on_done(future.result())
+                future.release()
+        except BaseException:
+            client.cancel(futures)
+            raise
+
+
+def read_results(out: str | Path, specs: Iterable[RunSpec] | None = None) -> pd.DataFrame:
+    """Rows of finished runs in ``out`` (those of ``specs``, in order; else every row).
+
+    Args:
+        out: A results directory.
+        specs: Runs to read, e.g. a config's grid; ``None`` for every finished run.
+
+    Returns:
+        One row per run.
+    """
+    runs = Path(out) / "runs"
+    if specs is None:
+        paths = sorted(runs.glob("*.parquet"))
+    else:
+        paths = [runs / f"{spec.run_id}.parquet" for spec in specs]
+    frames = [pd.read_parquet(p) for p in paths if p.exists()]
+    if not frames:
+        raise ValueError(f"{out}: no finished runs in {runs}")
+    return pd.concat(frames, ignore_index=True)
+
+
+def run_experiment(
+    config: ExperimentConfig,
+    out: str | Path,
+    *,
+    jobs: int | None = None,
+    backend: str = "local",
+    scheduler: str | None = None,
+    progress: bool = True,
+    streams_dir: str | Path | None = None,
+) -> pd.DataFrame:
+    """Run every run of a config not yet finished in ``out``; return all its rows.
+
+    Args:
+        config: A validated config.
+        out: Results directory (created; reused to resume).
+        jobs: Local worker processes (default: the usable cores); also used to simulate
+            the streams. 1 runs everything in this process.
+        backend: ``"local"`` or ``"dask"``.
+        scheduler: Address of a running Dask scheduler (``tcp://HOST:PORT``), for ``"dask"``.
+        progress: Show a progress bar with ETA on stderr.
+        streams_dir: Where simulated streams are cached (default ``out/streams``).
+
+    Returns:
+        ``out/results.parquet``'s contents: one row per run of the grid, in grid order.
+
+    Raises:
+        ValueError: Bad ``jobs``, ``backend`` or ``scheduler``, or ``out`` holds runs of a
+            config with different learner settings.
+    """
+    if backend not in BACKENDS:
+        raise ValueError(f"backend: expected one of {', '.join(BACKENDS)}, got {backend!r}")
+    if (backend == "dask") != (scheduler is not None):
+        raise ValueError("--scheduler: required with --backend dask, and only with it")
+    if jobs is None:
+        jobs = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    if not isinstance(jobs, int) or isinstance(jobs, bool) or jobs < 1:
+        raise ValueError(f"jobs: expected an int >= 1, got {jobs!r}")
+    out = Path(out)
+    _check_fingerprint(out, config)
+    specs = expand(config)
+    seeds = list(config.streams.seeds)
+    paths = simulate_streams(
+        seeds, config.streams.trials, Path(streams_dir or out / "streams"), jobs=jobs
+    )
+    streams = dict(zip(seeds, (Path(p) for p in paths), strict=True))
+    pending = [s for s in specs if not (out / "runs" / f"{s.run_id}.parquet").exists()]
+    pending.sort(key=lambda s: -s.cost)
+    bar = tqdm(
+        total=len(specs),
+        initial=len(specs) - len(pending),
+        desc=config.experiment.name,
+        unit="run",
+        disable=not progress,
+        file=sys.stderr,
+        dynamic_ncols=True,
+    )
+
+    def on_done(result: dict[str, Any]) -> None:
+        _save_run(out, result)
+        bar.update()
+
+    try:
+        if backend == "dask":
+            _run_dask(pending, streams, scheduler, on_done)
+        else:
+            _run_local(pending, streams, jobs, on_done)
+    finally:
+        bar.close()
+    results = read_results(out, specs)
+    write_parquet_atomic(results, out / "results.parquet")
+    return results

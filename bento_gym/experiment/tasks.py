@@ -1,0 +1,216 @@
+"""One run of an experiment: stream -> observations -> coder -> GVF learner -> metrics, timing.
+
+:func:`run_task` is a pure function of its :class:`~bento_gym.experiment.grid.RunSpec` and
+stream, so it gives the same numbers in any process, on any backend, after any resume
+(the wall-clock timing columns aside).
+
+How a run is measured:
+
+* Learning: the whole stream is encoded with the coder's batch form and learned with the
+  learner's compiled ``run`` (identical to stepping, see :mod:`agents`). The MAE between the
+  predictions and the realised return ``G_t = C_{t+1} + gamma C_{t+2} + ...`` is taken over
+  the last ``eval_fraction`` of the stream (the paper's metric), raw and divided by the
+  cumulant's range over the stream.
+* Time per step: a second, fresh learner is driven online, as on the arm: for each of the
+  first ``timing_warmup + timing_steps`` steps, encode one observation, then one learner
+  ``step``, each timed with :func:`time.perf_counter_ns`; the warm-up steps are dropped and
+  the median and 99th percentile of encode, learn and their sum are reported in microseconds.
+* Coders get their bounds from the Sorting env's observation space (physical limits of the
+  servos), never from the stream's own min/max, so learning is honestly online.
+"""
+
+from __future__ import annotations
+
+import time
+from functools import cache
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from agents import TrueOnlineTD, mae_last_fraction, realised_return
+from bento_gym.experiment.grid import RunSpec
+from bento_gym.signals import SENSOR_SUBSETS
+from bento_gym.streams import read_stream
+from representations import KanervaCoder, SelectiveKanervaCoder, TileCoder
+
+__all__ = ["TIMING_COLUMNS", "run_task", "sensor_bounds"]
+
+TIMING_COLUMNS: tuple[str, ...] = (
+    "encode_median_us",
+    "encode_p99_us",
+    "learn_median_us",
+    "learn_p99_us",
+    "step_median_us",
+    "step_p99_us",
+    "wall_s",
+)
+"""Wall-clock columns of a results row: the only ones that differ between repeats."""
+
+_STREAM_CACHE: dict[str, pd.DataFrame] = {}
+_STREAM_CACHE_SIZE = 8
+
+
+@cache
+def sensor_bounds(sensors: str) -> tuple[np.ndarray, np.ndarray]:
+    """Low and high bounds of a sensor subset: the Sorting env's observation space.
+
+    Args:
+        sensors: A key of :data:`bento_gym.SENSOR_SUBSETS`.
+
+    Returns:
+        ``(low, high)`` as float64 arrays, one entry per observed signal.
+    """
+    import gymnasium as gym
+
+    import bento_gym  # noqa: F401  (registers the environments)
+
+    env = gym.make("BentoArm/Sorting-v0", sensors=sensors)
+    try:
+        space = env.observation_space
+        return np.asarray(space.low, np.float64), np.asarray(space.high, np.float64)
+    finally:
+        env.close()
+
+
+def _load_stream(stream: pd.DataFrame | str | Path) -> pd.DataFrame:
+    """The stream itself, or the validated file, read once per process."""
+    if isinstance(stream, pd.DataFrame):
+        return stream
+    key = str(Path(stream).resolve())
+    if key not in _STREAM_CACHE:
+        if len(_STREAM_CACHE) >= _STREAM_CACHE_SIZE:
+            _STREAM_CACHE.pop(next(iter(_STREAM_CACHE)))
+        _STREAM_CACHE[key] = read_stream(key)
+    return _STREAM_CACHE[key]
+
+
+def _make_coder(spec: RunSpec, low: np.ndarray, high: np.ndarray) -> Any:
+    if spec.representation == "tc":
+        return TileCoder(low, high, tiles=spec.tiles, tilings=spec.tilings, memory=spec.memory)
+    if spec.representation == "kanerva":
+        return KanervaCoder(low, high, spec.prototypes, spec.radius, spec.seed)
+    return SelectiveKanervaCoder(
+        low,
+        high,
+        spec.prototypes,
+        spec.eta,
+        spec.seed,
+        real_valued=spec.representation == "skc_real",
+    )
+
+
+def _make_learner(spec: RunSpec, n_features: int) -> TrueOnlineTD:
+    return TrueOnlineTD(
+        n_features, spec.gvf.alpha, spec.gvf.lam, alpha_per_active=spec.gvf.alpha_per_active
+    )
+
+
+def _features(spec: RunSpec, encoded: Any) -> tuple[Any, np.ndarray | None]:
+    """Split a coder's output into the learner's ``indices`` and ``values`` arguments."""
+    if spec.representation == "skc_real":
+        return encoded[0], encoded[1]
+    return encoded, None
+
+
+def _mean_active(spec: RunSpec, indices: Any) -> float:
+    if spec.representation == "kanerva":
+        return float(np.diff(indices[1]).mean())
+    return float(np.shape(indices)[1])
+
+
+def _time_online(
+    spec: RunSpec, coder: Any, x: np.ndarray, cumulants: np.ndarray
+) -> dict[str, float]:
+    """Median and p99 (us) of encode, learn and whole online steps over the first steps."""
+    opts = spec.options
+    n = min(len(x), opts.timing_warmup + opts.timing_steps + 1)
+    warmup = min(opts.timing_warmup, max(n - 2, 0))
+    learner = _make_learner(spec, coder.n_features)
+    gamma = spec.gvf.gamma
+    clock = time.perf_counter_ns
+    encode_ns = np.zeros(n, np.int64)
+    learn_ns = np.zeros(n, np.int64)
+    indices, values = _features(spec, coder.encode(x[0]))
+    learner.start(indices, values)
+    for t in range(1, n):
+        t0 = clock()
+        encoded = coder.encode(x[t])
+        t1 = clock()
+        indices, values = _features(spec, encoded)
+        learner.step(cumulants[t], gamma, indices, values)
+        learn_ns[t] = clock() - t1
+        encode_ns[t] = t1 - t0
+    keep = slice(1 + warmup, n)
+    out = {}
+    for name, ns in (
+        ("encode", encode_ns[keep]),
+        ("learn", learn_ns[keep]),
+        ("step", encode_ns[keep] + learn_ns[keep]),
+    ):
+        us = ns.astype(np.float64) / 1e3
+        out[f"{name}_median_us"] = float(np.median(us)) if us.size else float("nan")
+        out[f"{name}_p99_us"] = float(np.percentile(us, 99)) if us.size else float("nan")
+    return out
+
+
+def run_task(spec: RunSpec, stream: pd.DataFrame | str | Path) -> dict[str, Any]:
+    """Run one configuration on one stream.
+
+    Args:
+        spec: What to run.
+        stream: The stream (a DataFrame in the stream schema, or a Parquet path; a path is
+            read and validated once per process).
+
+    Returns:
+        ``{"row": dict, "trace": DataFrame, "log": DataFrame | None}``: the results row
+        (every config field, metrics and timing), the prediction trace at the end of the
+        stream, and the whole per-step log if ``log_predictions`` is set.
+    """
+    wall = time.perf_counter()
+    df = _load_stream(stream)
+    x = np.ascontiguousarray(df[list(SENSOR_SUBSETS[spec.sensors])].to_numpy(np.float64))
+    cumulants = np.ascontiguousarray(df[spec.gvf.cumulant].to_numpy(np.float64))
+    low, high = sensor_bounds(spec.sensors)
+    coder = _make_coder(spec, low, high)
+
+    indices, values = _features(spec, coder.encode_batch(x))
+    learner = _make_learner(spec, coder.n_features)
+    predictions = learner.run(indices, cumulants, spec.gvf.gamma, values=values)
+    returns = realised_return(cumulants, spec.gvf.gamma)
+    diverged = bool(learner.diverged)
+    if diverged:
+        mae = mae_norm = float("inf")
+    else:
+        fraction = spec.options.eval_fraction
+        mae = float(mae_last_fraction(predictions, returns, fraction))
+        span = float(cumulants.max() - cumulants.min())
+        mae_norm = mae / span if span > 0 else float("inf")
+    timing = _time_online(spec, coder, x, cumulants)
+
+    row = spec.fields() | {
+        "n_features": int(coder.n_features),
+        "active_features": _mean_active(spec, indices),
+        "n_steps": len(df),
+        "mae": mae,
+        "mae_normalised": mae_norm,
+        "diverged": diverged,
+    }
+    log = pd.DataFrame(
+        {
+            "time": df["time"].to_numpy(np.float64),
+            "cumulant": cumulants,
+            "prediction": predictions,
+            "realised_return": returns,
+        }
+    )
+    complete = log[np.isfinite(log["realised_return"])]
+    end = complete["time"].iloc[-1] if len(complete) else log["time"].iloc[-1]
+    trace = complete[complete["time"] >= end - spec.options.trace_seconds].reset_index(drop=True)
+    row |= timing | {"wall_s": time.perf_counter() - wall}
+    return {
+        "row": row,
+        "trace": trace,
+        "log": log if spec.options.log_predictions else None,
+    }
