@@ -1,0 +1,28 @@
+"""Numerical constants of the learners: lazy-trace renormalisation, flushing and divergence.
+
+The sparse true online TD(lambda) keeps its eligibility trace as ``e = s * e_tilde`` (see
+:mod:`agents.td`). These constants bound how far ``s`` may shrink before a new epoch starts,
+when a decayed trace entry is dropped, and when a prediction counts as diverged.
+"""
+
+from __future__ import annotations
+
+__all__ = ["DIVERGENCE_FACTOR", "FLUSH_BELOW", "RENORM_BELOW"]
+
+RENORM_BELOW: float = 1e-6
+"""A new trace epoch starts when the global trace scale ``s`` drops below this.
+
+Entries added at scale ``s`` are stored as ``value / s``, so this bounds the stored
+magnitudes (and the cancellation in ``theta_tilde + e_tilde * A``) to ``1 / RENORM_BELOW``
+times the true ones: about 1e-10 absolute error at the paper's settings, far inside 1e-9.
+"""
+
+FLUSH_BELOW: float = 1e-18
+"""A trace entry is set to zero once it has decayed by this factor across epoch boundaries.
+
+Its remaining influence on theta is below one rounding of the dense algorithm's own update.
+With ``RENORM_BELOW = 1e-6`` an entry catches up over at most four epochs (bounded work).
+"""
+
+DIVERGENCE_FACTOR: float = 1e6
+"""A prediction ``v`` diverged if not finite or ``|v| > DIVERGENCE_FACTOR * (1 + max|C|)``."""
