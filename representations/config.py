@@ -1,0 +1,34 @@
+"""Compile flags and tuning constants of the representations kernels, in one place.
+
+``FASTMATH`` stays off: the selective Kanerva ranking must equal a reference that sums squared
+differences in the same order, and fast-math would let LLVM reorder those sums.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "BLOCK",
+    "FASTMATH",
+    "SAMPLE_HITS",
+    "SAMPLE_MIN",
+    "SAMPLE_SIGMAS",
+    "TABLE_LOAD",
+]
+
+FASTMATH = False
+"""Never reorder floating-point sums (rankings must be reproducible bit for bit)."""
+
+BLOCK = 512
+"""Prototypes per distance block: the block's float64 distances stay in L1 cache."""
+
+SAMPLE_MIN = 512
+"""Fewest prototypes in the selective Kanerva threshold sample."""
+
+SAMPLE_HITS = 32
+"""Expected number of the c nearest prototypes inside the threshold sample."""
+
+SAMPLE_SIGMAS = 4.0
+"""Safety margin of the threshold, in binomial standard deviations of the sample count."""
+
+TABLE_LOAD = 2
+"""Tile hash table slots per memory entry (open addressing stays short at load <= 1/2)."""

@@ -1,0 +1,272 @@
+"""Kanerva coding (Algorithm 2) and selective Kanerva coding (Algorithm 3) of the paper.
+
+Both scale an observation into the unit cube, ``u = clip((x - low) / (high - low), 0, 1)``
+(out-of-range values and +-inf land on the bounds; NaN raises ``ValueError``), and compare it
+with ``K`` prototypes drawn uniformly in that cube:
+``np.random.default_rng(seed).random((d, K), dtype=np.float32)``, stored in that (d, K)
+layout and exposed as the (K, d) view ``prototypes``. Distances are Euclidean, computed in
+float64 from the float32 prototype values (see ``_kanerva_kernels`` for the exact order).
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from collections.abc import Sequence
+
+import numpy as np
+
+from ._kanerva_kernels import _kanerva_batch, _kanerva_encode, _skc_batch, _skc_encode
+from ._validation import as_batch, as_observation, check_bounds, check_int, raise_nan
+from .config import BLOCK, SAMPLE_HITS, SAMPLE_MIN, SAMPLE_SIGMAS
+
+__all__ = ["KanervaCoder", "SelectiveKanervaCoder"]
+
+
+def _rng(seed: object) -> np.random.Generator:
+    if isinstance(seed, np.random.Generator):
+        return seed
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral):
+        raise TypeError(f"seed must be an int or a numpy Generator, got {type(seed).__name__}")
+    return np.random.default_rng(int(seed))
+
+
+class _PrototypeCoder:
+    """Bounds, unit-cube scaling and the (d, K) float32 prototypes shared by both coders."""
+
+    def __init__(self, low: object, high: object, n_prototypes: int, seed: object) -> None:
+        self.low, self.high = check_bounds(low, high)
+        d = self.low.size
+        K = check_int("n_prototypes", n_prototypes)
+        self.n_features = K
+        self.seed = seed
+        self._protos = _rng(seed).random((d, K), dtype=np.float32)
+        self._protos.flags.writeable = False
+        self._fparams = np.ascontiguousarray(np.vstack([self.low, 1.0 / (self.high - self.low)]))
+
+    @property
+    def n_dims(self) -> int:
+        """Number of input dimensions."""
+        return self.low.size
+
+    @property
+    def n_prototypes(self) -> int:
+        """Number of prototypes K (= ``n_features``)."""
+        return self.n_features
+
+    @property
+    def prototypes(self) -> np.ndarray:
+        """The (K, d) float32 prototype matrix in the unit cube (a read-only view)."""
+        return self._protos.T
+
+    def scale(self, x: np.ndarray) -> np.ndarray:
+        """The unit-cube point that ``x`` (d,) or a batch (T, d) is compared with."""
+        u = (np.asarray(x, dtype=np.float64) - self.low) * self._fparams[1]
+        return np.clip(u, 0.0, 1.0)
+
+
+class KanervaCoder(_PrototypeCoder):
+    """Kanerva coding: every prototype within Euclidean ``radius`` of the scaled input is active.
+
+    Active means ``squared distance < radius ** 2`` in the unit cube. The count varies with the
+    input and can be zero (an empty array), so ``n_active`` is None; ``mean_activity`` reports
+    the mean active fraction over a batch. ``encode`` returns a fresh ascending int64 array;
+    ``encode_batch`` the ragged form ``(indices_flat, offsets)`` where row ``t`` is
+    ``indices_flat[offsets[t]:offsets[t + 1]]``.
+    """
+
+    n_active = None
+
+    def __init__(
+        self,
+        low: Sequence[float] | np.ndarray,
+        high: Sequence[float] | np.ndarray,
+        n_prototypes: int,
+        radius: float,
+        seed: int | np.random.Generator,
+    ) -> None:
+        """Draw the prototypes.
+
+        Args:
+            low: Lower bound of each dimension (finite).
+            high: Upper bound of each dimension (finite, > low).
+            n_prototypes: Number of prototypes K (>= 1).
+            radius: Activation radius in the unit cube (finite, > 0).
+            seed: Seed (int) or numpy Generator for the prototypes.
+        """
+        if not isinstance(radius, numbers.Real) or not (0.0 < float(radius) < math.inf):
+            raise ValueError(f"radius must be a finite number > 0, got {radius!r}")
+        super().__init__(low, high, n_prototypes, seed)
+        self.radius = float(radius)
+        self._r2 = self.radius * self.radius
+        self._fbuf = np.empty(self.low.size + BLOCK, dtype=np.float64)
+        self._out = np.empty(self.n_features, dtype=np.int64)
+
+    def encode(self, x: np.ndarray) -> np.ndarray:
+        """Ascending indices of the active prototypes for one observation (a fresh array)."""
+        x = as_observation(x, self.low.size)
+        n = _kanerva_encode(x, self._fparams, self._protos, self._r2, self._fbuf, self._out)
+        if n < 0:
+            raise_nan("x")
+        return self._out[:n].copy()
+
+    def encode_batch(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Ragged active sets of each row of ``X`` (T, d): ``(indices_flat, offsets)``."""
+        X = _checked_batch(X, self.low.size)
+        return _kanerva_batch(X, self._fparams, self._protos, self._r2, self._fbuf, self._out)
+
+    def mean_activity(self, X: np.ndarray) -> float:
+        """Mean fraction of prototypes active over the rows of ``X`` (T, d)."""
+        _, offsets = self.encode_batch(X)
+        return float(offsets[-1]) / (max(len(offsets) - 1, 1) * self.n_features)
+
+    def __repr__(self) -> str:
+        return f"KanervaCoder(d={self.low.size}, K={self.n_features}, radius={self.radius})"
+
+
+class SelectiveKanervaCoder(_PrototypeCoder):
+    """Selective Kanerva coding: the ``c = floor(K * eta)`` nearest prototypes are active.
+
+    Nearest is by Euclidean distance in the unit cube, ties broken by the lower prototype index,
+    so the active set is unique. Binary (``real_valued=False``): ``encode`` returns the ``c``
+    indices in ascending index order. Real-valued: ``encode`` returns ``(indices, values)``
+    ordered by (distance, index), nearest first, with ``values[r] = (c - r) / c`` (1 for the
+    nearest down to 1/c for the c-th, linear in rank; the same for every input, also
+    available as ``values``). ``encode`` returns fresh arrays; ``encode_into`` writes into a
+    caller's buffer without allocating.
+    """
+
+    def __init__(
+        self,
+        low: Sequence[float] | np.ndarray,
+        high: Sequence[float] | np.ndarray,
+        n_prototypes: int,
+        eta: float,
+        seed: int | np.random.Generator,
+        real_valued: bool = False,
+    ) -> None:
+        """Draw the prototypes and the scratch buffers of the selection.
+
+        Args:
+            low: Lower bound of each dimension (finite).
+            high: Upper bound of each dimension (finite, > low).
+            n_prototypes: Number of prototypes K (>= 1).
+            eta: Active fraction, in (0, 1); ``c = floor(K * eta)`` must be >= 1.
+            seed: Seed (int) or numpy Generator for the prototypes.
+            real_valued: Return ``(indices, values)`` ranked by distance instead of a set.
+        """
+        K = check_int("n_prototypes", n_prototypes)
+        if not isinstance(eta, numbers.Real) or not (0.0 < float(eta) < 1.0):
+            raise ValueError(f"eta must be in (0, 1), got {eta!r}")
+        c = math.floor(K * float(eta))
+        if c < 1:
+            raise ValueError(
+                f"eta * n_prototypes must be >= 1 (c = floor(K * eta) = 0 for K={K}, eta={eta})"
+            )
+        super().__init__(low, high, K, seed)
+        self.eta = float(eta)
+        self.real_valued = bool(real_valued)
+        self.c = self.n_active = c
+        self.values = (c - np.arange(c, dtype=np.float64)) / c
+        self.values.flags.writeable = False
+        self._sizes(K, c)
+        d = self.low.size
+        n_work = max(self._n_sample, self._cap)
+        self._fbuf = np.empty(
+            d + BLOCK + self._n_sample + n_work + self._cap + 2 * c, dtype=np.float64
+        )
+        self._ibuf = np.empty(self._cap + c, dtype=np.int64)
+        # Touched only by the exact fallback pass: untouched pages of np.empty cost no memory.
+        self._full = np.empty(K, dtype=np.float64)
+        self.fallbacks = 0
+
+    def _sizes(self, K: int, c: int) -> None:
+        """Threshold sample size, its rank and the candidate capacity (see the kernels)."""
+        p = c / K
+        n_sample = max(SAMPLE_MIN, math.ceil(SAMPLE_HITS / p), K // 64)
+        if n_sample >= K // 2:
+            n_sample = K
+        hits = n_sample * p
+        rank = min(n_sample, math.ceil(hits + SAMPLE_SIGMAS * math.sqrt(hits)) + 1)
+        self._n_sample = n_sample
+        self._rank = rank
+        self._cap = min(K, 2 * math.ceil(K * rank / n_sample) + 64)
+
+    def _run(self, x: np.ndarray, out: np.ndarray) -> None:
+        status = _skc_encode(
+            x,
+            self._fparams,
+            self._protos,
+            self.c,
+            BLOCK,
+            self._n_sample,
+            self._rank,
+            self._cap,
+            self.real_valued,
+            self._fbuf,
+            self._ibuf,
+            self._full,
+            out,
+        )
+        if status < 0:
+            raise_nan("x")
+        self.fallbacks += status
+
+    def encode_into(self, x: np.ndarray, out: np.ndarray) -> np.ndarray:
+        """Write the active indices for ``x`` into ``out`` (C-contiguous int64, shape (c,)).
+
+        Returns ``out`` (real-valued coders: their fixed ``values`` are in ``self.values``).
+        """
+        x = as_observation(x, self.low.size)
+        if not (type(out) is np.ndarray and out.dtype == np.int64 and out.shape == (self.c,)):
+            raise ValueError(f"out must be a C-contiguous int64 array of shape ({self.c},)")
+        if not out.flags.c_contiguous:
+            raise ValueError("out must be C-contiguous")
+        self._run(x, out)
+        return out
+
+    def encode(self, x: np.ndarray) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
+        """Active indices of one observation, or ``(indices, values)`` when real-valued."""
+        x = as_observation(x, self.low.size)
+        out = np.empty(self.c, dtype=np.int64)
+        self._run(x, out)
+        if self.real_valued:
+            return out, self.values.copy()
+        return out
+
+    def encode_batch(self, X: np.ndarray) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
+        """Active indices of each row of ``X`` (T, d) as (T, c), or ``(indices, values)``."""
+        X = _checked_batch(X, self.low.size)
+        out = np.empty((X.shape[0], self.c), dtype=np.int64)
+        self.fallbacks += _skc_batch(
+            X,
+            self._fparams,
+            self._protos,
+            self.c,
+            BLOCK,
+            self._n_sample,
+            self._rank,
+            self._cap,
+            self.real_valued,
+            self._fbuf,
+            self._ibuf,
+            self._full,
+            out,
+        )
+        if self.real_valued:
+            return out, np.broadcast_to(self.values, out.shape).copy()
+        return out
+
+    def __repr__(self) -> str:
+        return (
+            f"SelectiveKanervaCoder(d={self.low.size}, K={self.n_features}, eta={self.eta}, "
+            f"c={self.c}, real_valued={self.real_valued})"
+        )
+
+
+def _checked_batch(X: object, d: int) -> np.ndarray:
+    X = as_batch(X, d)
+    nan_rows = np.isnan(X).any(axis=1)
+    if nan_rows.any():
+        raise_nan("X", int(np.flatnonzero(nan_rows)[0]))
+    return X

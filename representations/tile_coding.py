@@ -1,0 +1,283 @@
+"""Tile coding: the fast ``TileCoder`` and the plain-Python tiles3 functional API.
+
+``TileCoder`` maps an observation in a box to one active tile per tiling. Per dimension ``i``
+the clipped observation is quantised to ``q_i = floor((x_i - low_i) * tiles_i * tilings /
+(high_i - low_i))`` in ``[0, tiles_i * tilings]``; tiling ``t`` puts it in tile
+``(q_i + o_ti) // tilings`` with offset ``o_ti = (t * disp_i) % tilings`` and displacement
+``disp_i = 2 i + 1`` (``offsets="asymmetric"``, tiles3's 1, 3, 5, ...) or ``disp_i = 1``
+(``offsets="uniform"``, every tiling shifted along the diagonal). These tiles partition the
+space exactly as tiles3's ``tiles(...)`` on the floats ``(x - low) / (high - low) * tiles``,
+and ``tileswrap`` when a dimension wraps (tile ``tiles_i`` is then tile 0).
+
+``IHT``, ``tiles`` and ``tileswrap`` are a faithful plain-Python copy of Sutton's tiles3
+reference (same offsets, same raw coordinates for size None, same IHT index order, Python's
+``hash`` for integer sizes and for a full IHT).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from itertools import zip_longest
+
+import numpy as np
+
+from ._tile_kernels import MODE_DENSE, MODE_MODULAR, MODE_TABLE, _tc_encode, _tc_encode_batch
+from ._validation import as_batch, as_observation, check_bounds, check_int, per_dim_ints, raise_nan
+from .config import TABLE_LOAD
+
+__all__ = ["IHT", "TileCoder", "tiles", "tileswrap"]
+
+_MODES = {"table": MODE_TABLE, "modular": MODE_MODULAR}
+_DISPLACEMENTS = ("asymmetric", "uniform")
+_MAX_DENSE = 2**62
+
+
+class TileCoder:
+    """Tile coder with ``tilings`` offset tilings of ``tiles`` tiles per dimension.
+
+    Feature indices (``n_features`` of them):
+
+    - ``memory=None``: every tile has its own feature, the dense index
+      ``t * prod(radix) + row-major tile coordinates`` with ``radix_i = tiles_i + 1`` (the
+      offsets push the top tiles one further) or ``tiles_i`` for a wrapping dimension, so
+      ``n_features = tilings * prod(radix)``.
+    - ``memory=M, hashing="table"``: tiles get consecutive indices 0, 1, 2, ... in the order
+      they are first seen (collision-free, exactly tiles3's IHT order); once ``M`` tiles are
+      stored, unseen tiles fall back to the modular hash below and are counted in
+      ``collisions``. ``n_features = M``. The table makes the coder stateful: encoding order
+      matters, as with tiles3.
+    - ``memory=M, hashing="modular"``: ``splitmix64(dense index) % M``, stateless and fast,
+      with pseudo-random collisions. ``n_features = M``.
+
+    ``encode`` returns a fresh array; ``encode_into`` writes into a caller's buffer and
+    allocates nothing. Observations outside ``[low, high]`` (including +-inf) are clipped to
+    the bounds; NaN raises ``ValueError``.
+    """
+
+    def __init__(
+        self,
+        low: Sequence[float] | np.ndarray,
+        high: Sequence[float] | np.ndarray,
+        tiles: int | Sequence[int],
+        tilings: int,
+        memory: int | None = None,
+        hashing: str = "table",
+        wrap: bool | Sequence[bool] = False,
+        offsets: str = "asymmetric",
+    ) -> None:
+        """Build the coder (cheap: O(tilings * d) plus the hash table).
+
+        Args:
+            low: Lower bound of each dimension (finite).
+            high: Upper bound of each dimension (finite, > low).
+            tiles: Tiles per dimension per tiling, an int or one per dimension (>= 1).
+            tilings: Number of tilings (>= 1), also the number of active features.
+            memory: Hashing memory size, or None for one feature per tile.
+            hashing: ``"table"`` (collision-free until full) or ``"modular"``.
+            wrap: Whether each dimension wraps around (a bool or one per dimension).
+            offsets: ``"asymmetric"`` (displacement 1, 3, 5, ...) or ``"uniform"``.
+        """
+        self.low, self.high = check_bounds(low, high)
+        d = self.low.size
+        self.tiles = per_dim_ints("tiles", tiles, d)
+        self.tilings = check_int("tilings", tilings)
+        if isinstance(wrap, (bool, np.bool_)):
+            wrap = [bool(wrap)] * d
+        self.wrap = np.array(wrap, dtype=bool)
+        if self.wrap.shape != (d,):
+            raise ValueError(f"wrap must be a bool or {d} bools (one per dimension)")
+        if offsets not in _DISPLACEMENTS:
+            raise ValueError(f"offsets must be one of {_DISPLACEMENTS}, got {offsets!r}")
+        if hashing not in _MODES:
+            raise ValueError(f"hashing must be one of {tuple(_MODES)}, got {hashing!r}")
+        self.offsets = offsets
+        n = self.tilings
+        radix = np.where(self.wrap, self.tiles, self.tiles + 1)
+        dense = n * math.prod(int(r) for r in radix)
+        if memory is None:
+            if dense > _MAX_DENSE:
+                raise ValueError(
+                    f"memory=None would need {dense} features; pass a hashing memory size"
+                )
+            self.memory = None
+            self.hashing = None
+            self._mode = MODE_DENSE
+            self.n_features = dense
+            self._table = np.zeros(2, dtype=np.int64)
+        else:
+            self.memory = check_int("memory", memory)
+            self.hashing = hashing
+            self._mode = _MODES[hashing]
+            self.n_features = self.memory
+            cap = 1 << max(1, (TABLE_LOAD * self.memory - 1).bit_length())
+            self._table = np.zeros(2 + 2 * cap, dtype=np.int64)
+            if self._mode == MODE_TABLE:
+                self._table[2 + cap :] = -1
+        self.n_active = n
+        disp = (
+            2 * np.arange(d, dtype=np.int64) + 1
+            if offsets == "asymmetric"
+            else np.ones(d, dtype=np.int64)
+        )
+        t = np.arange(n, dtype=np.int64)[:, None]
+        self._geom = np.ascontiguousarray(
+            np.vstack([self.tiles, radix, self.wrap, (t * disp[None, :]) % n]).astype(np.int64)
+        )
+        top = (self.tiles * n).astype(np.float64)
+        self._fparams = np.ascontiguousarray(
+            np.vstack([self.low, top / (self.high - self.low), top])
+        )
+
+    @property
+    def n_dims(self) -> int:
+        """Number of input dimensions."""
+        return self.low.size
+
+    @property
+    def collisions(self) -> int:
+        """Lookups of unseen tiles after the table filled up (tiles3's ``overfullCount``)."""
+        return int(self._table[1]) if self._mode == MODE_TABLE else 0
+
+    @property
+    def tiles_stored(self) -> int:
+        """Distinct tiles stored in the table (``hashing="table"``), else 0."""
+        return int(self._table[0]) if self._mode == MODE_TABLE else 0
+
+    def encode_into(self, x: np.ndarray, out: np.ndarray) -> np.ndarray:
+        """Write the active feature of each tiling for ``x`` into ``out`` (int64, tilings).
+
+        Args:
+            x: One observation, shape (d,).
+            out: C-contiguous int64 buffer of shape (tilings,), overwritten and returned.
+
+        Raises:
+            ValueError: if ``x`` has the wrong length or contains NaN, or ``out`` is wrong.
+        """
+        x = as_observation(x, self.low.size)
+        if not (type(out) is np.ndarray and out.dtype == np.int64 and out.shape == (self.tilings,)):
+            raise ValueError(f"out must be an int64 array of shape ({self.tilings},)")
+        if _tc_encode(x, self._fparams, self._geom, self._table, self._mode, self.memory or 0, out):
+            raise_nan("x")
+        return out
+
+    def encode(self, x: np.ndarray) -> np.ndarray:
+        """Active feature indices of one observation: a fresh int64 array of length tilings."""
+        x = as_observation(x, self.low.size)
+        out = np.empty(self.tilings, dtype=np.int64)
+        if _tc_encode(x, self._fparams, self._geom, self._table, self._mode, self.memory or 0, out):
+            raise_nan("x")
+        return out
+
+    def encode_batch(self, X: np.ndarray) -> np.ndarray:
+        """Active features of each row of ``X`` (T, d): int64 (T, tilings), encoded in order."""
+        X = as_batch(X, self.low.size)
+        if np.isnan(X).any():
+            raise_nan("X", int(np.flatnonzero(np.isnan(X).any(axis=1))[0]))
+        out = np.empty((X.shape[0], self.tilings), dtype=np.int64)
+        _tc_encode_batch(
+            X, self._fparams, self._geom, self._table, self._mode, self.memory or 0, out
+        )
+        return out
+
+    def __repr__(self) -> str:
+        return (
+            f"TileCoder(d={self.low.size}, tiles={self.tiles.tolist()}, tilings={self.tilings}, "
+            f"memory={self.memory}, hashing={self.hashing!r}, offsets={self.offsets!r})"
+        )
+
+
+class IHT:
+    """tiles3's index hash table: consecutive indices for new keys until ``size`` are stored."""
+
+    def __init__(self, size: int) -> None:
+        """Create an empty table of ``size`` entries."""
+        self.size = check_int("size", size)
+        self.overfull_count = 0
+        self.dictionary: dict[tuple, int] = {}
+
+    def count(self) -> int:
+        """Number of stored keys."""
+        return len(self.dictionary)
+
+    def fullp(self) -> bool:
+        """Whether the table is full."""
+        return len(self.dictionary) >= self.size
+
+    def getindex(self, obj: tuple, readonly: bool = False) -> int | None:
+        """Index of ``obj``: stored, newly assigned, None (readonly miss) or a hash when full."""
+        d = self.dictionary
+        if obj in d:
+            return d[obj]
+        if readonly:
+            return None
+        count = len(d)
+        if count >= self.size:
+            self.overfull_count += 1
+            return hash(obj) % self.size
+        d[obj] = count
+        return count
+
+
+def _hashcoords(coordinates: list[int], m: IHT | int | None, readonly: bool) -> object:
+    if isinstance(m, IHT):
+        return m.getindex(tuple(coordinates), readonly)
+    if m is None:
+        return coordinates
+    if isinstance(m, int) and not isinstance(m, bool):
+        return hash(tuple(coordinates)) % m
+    raise TypeError(f"iht_or_size must be an IHT, an int or None, got {type(m).__name__}")
+
+
+def tiles(
+    iht_or_size: IHT | int | None,
+    num_tilings: int,
+    floats: Sequence[float],
+    ints: Sequence[int] = (),
+    readonly: bool = False,
+) -> list:
+    """tiles3 ``tiles``: one tile per tiling for ``floats`` (in tile units) and ``ints``.
+
+    Returns a list of ``num_tilings`` indices (IHT or int size) or coordinate lists (None).
+    """
+    num_tilings = check_int("num_tilings", num_tilings)
+    qfloats = [math.floor(f * num_tilings) for f in floats]
+    result = []
+    for tiling in range(num_tilings):
+        tiling_x2 = tiling * 2
+        coords = [tiling]
+        b = tiling
+        for q in qfloats:
+            coords.append((q + b) // num_tilings)
+            b += tiling_x2
+        coords.extend(ints)
+        result.append(_hashcoords(coords, iht_or_size, readonly))
+    return result
+
+
+def tileswrap(
+    iht_or_size: IHT | int | None,
+    num_tilings: int,
+    floats: Sequence[float],
+    wrap_widths: Sequence[int | None],
+    ints: Sequence[int] = (),
+    readonly: bool = False,
+) -> list:
+    """tiles3 ``tileswrap``: like ``tiles`` but float ``i`` wraps at ``wrap_widths[i]`` tiles.
+
+    A falsy width (0 or None) leaves that float unwrapped.
+    """
+    num_tilings = check_int("num_tilings", num_tilings)
+    qfloats = [math.floor(f * num_tilings) for f in floats]
+    result = []
+    for tiling in range(num_tilings):
+        tiling_x2 = tiling * 2
+        coords = [tiling]
+        b = tiling
+        for q, width in zip_longest(qfloats, wrap_widths):
+            c = (q + b % num_tilings) // num_tilings
+            coords.append(c % width if width else c)
+            b += tiling_x2
+        coords.extend(ints)
+        result.append(_hashcoords(coords, iht_or_size, readonly))
+    return result
