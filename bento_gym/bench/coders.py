@@ -2,9 +2,10 @@
 
 - SKC at the paper's best setting (12-D, K=8000, eta=0.025) against
   :class:`.peers.NumpySelectiveKanerva` on the same prototypes (target: >= 20x faster, <= 15 us).
-- TC at 12-D, 16 tilings of 4 tiles against PyFixedReps' Rust tile coder with the same dims,
-  tiles and tilings (target: >= 2x faster, <= 1.5 us), and against the plain-Python tiles3
-  (:func:`representations.tile_coding.tiles`) with the same tilings, tile width and memory.
+- TC at 12-D, 16 tilings of 4 tiles (target: <= 1.5 us): without hashing and with uniform
+  offsets against PyFixedReps' Rust tile coder, which tiles the cube the same way (target:
+  >= 2x faster); hashed into 2**20 features against the plain-Python tiles3
+  (:func:`representations.tile_coding.tiles` with an ``IHT``), which gives the same indices.
 
 Each encode is one observation, cycling through seeded uniform observations; the speed-up is
 the peer's median over ours.
@@ -16,6 +17,7 @@ import itertools
 from collections.abc import Callable
 
 import numpy as np
+
 from representations.tile_coding import IHT
 from representations.tile_coding import tiles as tiles3
 
@@ -26,7 +28,7 @@ from .workloads import kanerva_coder, observations, tile_coder
 __all__ = ["SKC", "TC", "report", "run"]
 
 SKC = {"dims": 12, "n_prototypes": 8000, "eta": 0.025}
-TC = {"dims": 12, "tiles": 4, "tilings": 16}
+TC = {"dims": 12, "tiles": 4, "tilings": 16, "memory": 2**20}
 STEPS = 20_000
 QUICK_STEPS = 300
 
@@ -70,32 +72,35 @@ def _skc_row(n: int, seed: int) -> dict:
 
 
 def _tc_rows(n: int, seed: int) -> list[dict]:
-    dims, tiles, tilings = TC["dims"], TC["tiles"], TC["tilings"]
+    dims, tiles, tilings, memory = TC["dims"], TC["tiles"], TC["tilings"], TC["memory"]
     xs = observations(dims, 1024, seed)
-    name = f"tc {dims}-D {tilings} tilings x {tiles} tiles"
-    memory = tilings * tiles**dims
+    # PyFixedReps has no hashing and shifts every tiling along the diagonal: compare it with
+    # our dense coder with uniform offsets, which tiles the cube the same way.
+    dense = tile_coder(dims, tiles, tilings, None, offsets="uniform")
+    name = f"tc {dims}-D {tilings}x{tiles} tiles"
+    dense_name = f"{name} dense, uniform"
+    ours_dense = _time(dense.encode, xs, n)
     try:
-        rust_indices, memory = pyfixedreps_tile_coder(dims, tiles, tilings)
-    except ModuleNotFoundError as exc:
-        rust_indices, rust_error = None, str(exc)
-    ours = _time(tile_coder(dims, tiles, tilings, memory).encode, xs, n)
-    if rust_indices is None:
-        rust = _row(name, ours, "PyFixedReps (Rust)", None, error=rust_error)
-    else:
+        rust_indices, _ = pyfixedreps_tile_coder(dims, tiles, tilings)
         rust = _row(
-            name,
-            ours,
+            dense_name,
+            ours_dense,
             "PyFixedReps (Rust)",
             _time(rust_indices, xs, n),
             target_us=1.5,
             target_speedup=2.0,
         )
+    except ModuleNotFoundError as exc:
+        rust = _row(dense_name, ours_dense, "PyFixedReps (Rust)", None, error=str(exc))
+    # tiles3 with an IHT computes exactly what our default coder (hashing="table") does.
+    hashed = tile_coder(dims, tiles, tilings, memory)
     iht = IHT(memory)
     plain = _row(
-        name,
-        ours,
+        f"{name} hashed into {memory}",
+        _time(hashed.encode, xs, n),
         "plain-Python tiles3",
         _time(lambda x: tiles3(iht, tilings, (x * tiles).tolist()), xs, max(n // 10, 50)),
+        target_us=1.5,
     )
     return [rust, plain]
 
@@ -104,7 +109,7 @@ def report(result: dict) -> str:
     """Our encode against each peer, as text (microseconds)."""
     lines = [
         "Encode, one observation, one core (us): ours against peers",
-        f"{'coder':<34}{'ours':>9}{'peer':>24}{'peer us':>10}{'speed-up':>10}",
+        f"{'coder':<42}{'ours':>9}{'peer':>24}{'peer us':>10}{'speed-up':>10}",
     ]
     for row in result["rows"]:
         peer = row["peer_result"]
@@ -113,5 +118,5 @@ def report(result: dict) -> str:
             if peer is not None
             else f"  not measured: {row.get('error', '')}"
         )
-        lines.append(f"{row['name']:<34}{row['ours']['median_us']:>9.2f}{row['peer']:>24}{tail}")
+        lines.append(f"{row['name']:<42}{row['ours']['median_us']:>9.2f}{row['peer']:>24}{tail}")
     return "\n".join(lines)

@@ -32,7 +32,7 @@ class NumpySelectiveKanerva:
     def __init__(
         self, prototypes: np.ndarray, low: np.ndarray, high: np.ndarray, eta: float
     ) -> None:
-        prototypes = np.asarray(prototypes, dtype=np.float64)
+        prototypes = np.ascontiguousarray(prototypes, dtype=np.float64)
         if prototypes.ndim != 2 or prototypes.shape[0] < 1:
             raise ValueError(f"prototypes must be a non-empty (K, d) array, got {prototypes.shape}")
         self.prototypes = prototypes

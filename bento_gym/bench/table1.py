@@ -15,7 +15,7 @@ from __future__ import annotations
 import gc
 from dataclasses import asdict, dataclass
 
-from .workloads import Setting, build, measure_step
+from .workloads import Setting, build, footprint_bytes, measure_step
 
 __all__ = ["PAPER", "QUICK", "SearchLimits", "measure", "report", "run", "search"]
 
@@ -68,12 +68,20 @@ QUICK = SearchLimits(
 
 
 def measure(setting: Setting, limits: SearchLimits, seed: int = 0) -> dict:
-    """Build ``setting`` and time its full online step (see :func:`.workloads.measure_step`)."""
+    """Build ``setting`` and time its full online step (see :func:`.workloads.measure_step`).
+
+    A build whose arrays exceed ``limits.memory_bytes`` is not timed: its trial has
+    ``over_memory`` set and no times.
+    """
     gc.collect()
     coder, learner = build(setting, seed)
-    return measure_step(
+    held = footprint_bytes(coder, learner)
+    if held > limits.memory_bytes:
+        return {"n_features": setting.n_features, "bytes": held, "over_memory": True}
+    measured = measure_step(
         coder, learner, setting.dims, limits.measure_s, limits.min_steps, limits.max_steps, seed
     )
+    return {**measured, "over_memory": False}
 
 
 def _largest_within(trials: list[dict], cap: int) -> int:
@@ -99,27 +107,27 @@ def search(representation: str, dims: int, limits: SearchLimits, seed: int = 0) 
     """
     budget_us = limits.budget_ms * 1e3
     trials: list[dict] = []
-    fit: dict | None = None
-    miss: dict | None = None
+    fit: dict | None = None  # the largest size that fits in time and memory
+    miss: dict | None = None  # the smallest size that does not
     bound = "time"
     n = limits.start
     while True:
         trial = measure(Setting(representation, dims, n), limits, seed)
         trials.append(trial)
-        if trial["median_us"] <= budget_us:
+        if not trial["over_memory"] and trial["median_us"] <= budget_us:
             fit = trial if fit is None or n > fit["n_features"] else fit
-        else:
-            miss = trial if miss is None or n < miss["n_features"] else miss
+        elif miss is None or n < miss["n_features"]:
+            miss = trial
         if fit is None:
-            break  # even the smallest size misses the budget
+            break  # even the smallest size misses
         if miss is None:
-            wanted = int(n * limits.growth)
-            n = min(wanted, _largest_within(trials, limits.memory_bytes))
+            n = min(int(n * limits.growth), _largest_within(trials, limits.memory_bytes))
             if n <= fit["n_features"] * (1 + limits.rel_tol):
-                bound = "memory"
+                bound = "memory"  # the next size would not fit the cap
                 break
             continue
         if miss["n_features"] <= fit["n_features"] * (1 + limits.rel_tol):
+            bound = "memory" if miss["over_memory"] else "time"
             break
         n = (fit["n_features"] + miss["n_features"]) // 2
     best = fit or {"n_features": 0, "median_us": None, "p99_us": None, "bytes": 0}

@@ -89,11 +89,17 @@ def build(setting: Setting, seed: int = 0) -> tuple[object, object]:
     return coder, learner_for(coder)
 
 
-def tile_coder(dims: int, tiles: int, tilings: int, memory_size: int) -> object:
-    """Our :class:`representations.TileCoder` on the unit cube, hashed into ``memory_size``."""
+def tile_coder(
+    dims: int, tiles: int, tilings: int, memory: int | None, offsets: str = "asymmetric"
+) -> object:
+    """Our :class:`representations.TileCoder` on the unit cube.
+
+    ``memory=None`` gives every tile its own feature; otherwise tiles are hashed into
+    ``memory`` features with the coder's default, collision-free table (tiles3's IHT order).
+    """
     from representations import TileCoder
 
-    return TileCoder(np.zeros(dims), np.ones(dims), tiles, tilings, memory_size=memory_size)
+    return TileCoder(np.zeros(dims), np.ones(dims), tiles, tilings, memory=memory, offsets=offsets)
 
 
 def kanerva_coder(dims: int, n_prototypes: int, eta: float, seed: int) -> object:
@@ -185,8 +191,9 @@ def prefault(*objects: object) -> None:
     use inside the timed loop, which a controller in its steady state never does.
     """
     for array in _arrays(objects):
-        flat = array.reshape(-1).view(np.uint8) if array.flags.c_contiguous else None
-        if flat is not None and flat.size:
+        # Read-only arrays were written when they were made, so their pages are already mapped.
+        if array.size and array.flags.c_contiguous and array.flags.writeable:
+            flat = array.reshape(-1).view(np.uint8)
             flat[::4096] = flat[::4096]
 
 

@@ -1,0 +1,249 @@
+"""bento-gym bench: the command's JSON, the Table I search logic, the step-timing helpers.
+
+Speed is never asserted here; only structure, consistency and the search's bookkeeping.
+"""
+
+import json
+
+import numpy as np
+import pytest
+
+from bento_gym import cli
+from bento_gym.bench import latency, scaling, table1, targets, workloads
+from bento_gym.commands.bench import SECTIONS
+
+OWN_SECTIONS = "table1,latency,coders,scaling"
+
+
+@pytest.fixture(scope="module")
+def bench_json(tmp_path_factory):
+    out = tmp_path_factory.mktemp("bench") / "bench.json"
+    assert cli.main(["bench", "--quick", "--only", OWN_SECTIONS, "--json", str(out)]) == 0
+    return out, json.loads(out.read_text())
+
+
+def _positive_summary(summary, n=None):
+    assert 0 < summary["median_us"] <= summary["p99_us"] <= summary["max_us"]
+    if n is not None:
+        assert summary["n"] == n
+
+
+def test_json_has_every_requested_section_and_meta(bench_json):
+    _, result = bench_json
+    assert set(result) == {*OWN_SECTIONS.split(","), "targets", "meta"}
+    assert result["meta"]["quick"] is True
+    assert result["meta"]["numba_threads"] == 1
+    assert result["meta"]["seconds"] > 0
+
+
+def test_table1_rows_cover_the_paper_and_are_consistent(bench_json):
+    _, result = bench_json
+    rows = result["table1"]
+    assert sorted((r["representation"], r["dims"]) for r in rows) == sorted(table1.PAPER)
+    for r in rows:
+        limits = r["limits"]
+        assert r["paper"] == table1.PAPER[(r["representation"], r["dims"])][0]
+        assert r["ratio"] == pytest.approx(r["max_features"] / r["paper"])
+        assert r["bound"] in ("time", "memory")
+        assert r["max_features"] > 0
+        timed = [t for t in r["trials"] if not t["over_memory"]]
+        fits = [t for t in timed if t["median_us"] <= limits["budget_ms"] * 1e3]
+        best = max(fits, key=lambda t: t["n_features"])
+        assert best["n_features"] == r["max_features"]
+        assert best["median_us"] == r["median_step_us"]
+        assert best["bytes"] == r["bytes"] <= limits["memory_bytes"]
+        misses = [t for t in r["trials"] if t not in fits]
+        if misses:
+            # the bracket closed: the smallest miss lies just above the answer, and says why
+            smallest = min(misses, key=lambda t: t["n_features"])
+            assert r["max_features"] < smallest["n_features"]
+            assert smallest["n_features"] <= r["max_features"] * (1 + limits["rel_tol"]) + 1
+            assert r["bound"] == ("memory" if smallest["over_memory"] else "time")
+        else:
+            assert r["bound"] == "memory"
+        for t in r["trials"]:
+            assert t["bytes"] > 0
+            assert t["over_memory"] == (t["bytes"] > limits["memory_bytes"])
+        for t in timed:
+            assert t["steps"] >= limits["min_steps"]
+            assert t["n_active"] >= 1 and t["median_us"] > 0
+
+
+def test_latency_rows_split_the_step(bench_json):
+    _, result = bench_json
+    rows = result["latency"]["rows"]
+    assert [r["setting"] for r in rows] == [s.label() for s in latency.SETTINGS]
+    for r in rows:
+        for part in ("encode", "learn", "step"):
+            _positive_summary(r[part], n=result["latency"]["steps"])
+        # every step is its encode plus its learn, so its worst case bounds both of theirs
+        assert r["step"]["max_us"] >= max(r["encode"]["max_us"], r["learn"]["max_us"])
+
+
+def test_coders_rows_name_each_peer_and_ratio(bench_json):
+    _, result = bench_json
+    rows = result["coders"]["rows"]
+    assert [r["peer"] for r in rows] == [
+        "numpy argpartition SKC",
+        "PyFixedReps (Rust)",
+        "plain-Python tiles3",
+    ]
+    for r in rows:
+        _positive_summary(r["ours"])
+        _positive_summary(r["peer_result"])
+        assert r["speedup"] == pytest.approx(r["peer_result"]["median_us"] / r["ours"]["median_us"])
+
+
+def test_scaling_points_and_figure(bench_json):
+    out, result = bench_json
+    points = result["scaling"]["points"]
+    for impl in scaling.IMPLEMENTATIONS:
+        ks = [
+            p["n_features"]
+            for p in points
+            if p["implementation"] == impl and p["sweep"] == "n_features"
+        ]
+        dims = [p["dims"] for p in points if p["implementation"] == impl and p["sweep"] == "dims"]
+        assert ks == list(scaling.QUICK_K_SWEEP)
+        assert dims == list(scaling.QUICK_DIMS_SWEEP)
+    assert all(p["median_us"] > 0 for p in points)
+    figure = out.parent / "bench_scaling.png"
+    assert result["scaling"]["figure"] == str(figure)
+    assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_targets_are_reported_not_asserted(bench_json):
+    _, result = bench_json
+    assert result["targets"] == targets.evaluate(result)
+    names = [t["target"] for t in result["targets"]]
+    assert "12-D SKC K=8000 step median us" in names
+    for t in result["targets"]:
+        higher = t["measured"] >= t["goal"]
+        lower = t["measured"] <= t["goal"]
+        assert t["met"] in (higher, lower)
+
+
+def test_default_runs_every_section_and_bad_only_is_rejected(capsys):
+    parser_args = cli._build_parser().parse_args(["bench"])
+    assert parser_args.only == list(SECTIONS)
+    with pytest.raises(SystemExit) as exc:
+        cli.main(["bench", "--only", "table1,nope"])
+    assert exc.value.code == 2
+    assert "--only takes a comma-separated subset" in capsys.readouterr().err
+
+
+def _cost_model(us_per_feature, bytes_per_feature, fixed_bytes=0):
+    def measure(setting, limits, seed=0):
+        n = setting.n_features
+        return {
+            "n_features": n,
+            "n_active": 1,
+            "bytes": fixed_bytes + bytes_per_feature * n,
+            "steps": limits.min_steps,
+            "median_us": us_per_feature * n,
+            "p99_us": us_per_feature * n,
+            "max_us": us_per_feature * n,
+            "over_memory": False,
+        }
+
+    return measure
+
+
+def test_search_bisects_to_the_time_budget(monkeypatch):
+    # 0.01 us per feature: a 100 ms budget fits exactly 10**7 features
+    monkeypatch.setattr(table1, "measure", _cost_model(0.01, 100))
+    limits = table1.SearchLimits(memory_bytes=2**40, rel_tol=0.01)
+    row = table1.search("skc", 12, limits)
+    assert row["bound"] == "time"
+    assert 10**7 / 1.01 <= row["max_features"] <= 10**7
+    assert row["ratio"] == row["max_features"] / 10883
+
+
+def test_search_stops_at_the_memory_cap(monkeypatch):
+    # 100 bytes per feature plus 1 MB fixed: a 1 GB cap holds 9.99e6 features, time never binds
+    monkeypatch.setattr(table1, "measure", _cost_model(1e-9, 100, fixed_bytes=10**6))
+    limits = table1.SearchLimits(memory_bytes=10**9, rel_tol=0.01)
+    row = table1.search("tc", 2, limits)
+    assert row["bound"] == "memory"
+    assert (10**9 - 10**6) / 100 / 1.01 <= row["max_features"] <= (10**9 - 10**6) / 100
+    assert row["bytes"] <= 10**9
+    assert max(t["bytes"] for t in row["trials"]) <= 10**9
+
+
+def test_search_bisects_when_memory_grows_in_steps(monkeypatch):
+    # memory that doubles in steps (a power-of-two hash table) defeats linear extrapolation:
+    # the over-cap builds are not timed, and the search bisects down to the cap
+    def measure(setting, limits, seed=0):
+        n = setting.n_features
+        held = 64 * 2 ** int(np.ceil(np.log2(n)))
+        if held > limits.memory_bytes:
+            return {"n_features": n, "bytes": held, "over_memory": True}
+        return {**_cost_model(1e-9, 0)(setting, limits), "bytes": held}
+
+    monkeypatch.setattr(table1, "measure", measure)
+    # a 100 MiB cap holds the 64 MiB table of up to 2**20 features; linear extrapolation from
+    # 2**19 and 2**20 features overshoots it
+    row = table1.search("tc", 8, table1.SearchLimits(memory_bytes=100 * 2**20, rel_tol=0.01))
+    assert row["bound"] == "memory"
+    assert 2**20 / 1.01 <= row["max_features"] <= 2**20
+    assert any(t["over_memory"] for t in row["trials"])
+
+
+def test_search_reports_zero_when_the_smallest_size_misses(monkeypatch):
+    monkeypatch.setattr(table1, "measure", _cost_model(1e3, 1))
+    row = table1.search("skc", 2, table1.SearchLimits())
+    assert row["max_features"] == 0 and len(row["trials"]) == 1
+    assert "misses the budget" in table1.report([row])
+
+
+def test_run_rejects_a_bad_memory_cap():
+    with pytest.raises(ValueError, match="memory_bytes"):
+        table1.run(quick=True, memory_bytes=0)
+
+
+class _Holder:
+    def __init__(self):
+        self.a = np.zeros(1000)
+        self.same = self.a
+        self.inner = type("Inner", (), {})()
+        self.inner.b = np.zeros((10, 10), dtype=np.int32)
+        self.frozen = np.ones(5)
+        self.frozen.flags.writeable = False
+
+
+def test_footprint_counts_each_array_once_one_level_deep():
+    holder = _Holder()
+    assert workloads.footprint_bytes(holder) == 8000 + 400 + 40
+    assert workloads.footprint_bytes(holder, holder) == 8000 + 400 + 40
+    workloads.prefault(holder)  # must leave values and read-only arrays untouched
+    assert not holder.a.any() and holder.frozen.sum() == 5
+
+
+def test_tc_tiles_reach_the_requested_features():
+    for n, d, m in [(10**6, 2, 16), (10**8, 12, 16), (100, 8, 16), (5000, 3, 8)]:
+        tiles = workloads.tc_tiles(n, d, m)
+        assert tiles >= 2 and m * tiles**d >= n
+        assert tiles == 2 or m * (tiles - 1) ** d < n
+
+
+def test_time_steps_times_every_step_after_warmup():
+    setting = workloads.Setting("tc", 3, 4096, tilings=4)
+    coder, learner = workloads.build(setting)
+    out = workloads.time_steps(coder, learner, workloads.observations(3, 7), n=25, warmup=3)
+    assert set(out) == {"encode", "learn", "step"}
+    assert all(v.shape == (25,) and (v > 0).all() for v in out.values())
+    np.testing.assert_array_equal(out["step"], out["encode"] + out["learn"])
+
+
+def test_observations_are_seeded_in_the_unit_cube():
+    a, b = workloads.observations(5, 100, seed=3), workloads.observations(5, 100, seed=3)
+    np.testing.assert_array_equal(a, b)
+    assert a.shape == (100, 5) and (a >= 0).all() and (a < 1).all()
+    assert not np.array_equal(a, workloads.observations(5, 100, seed=4))
+
+
+def test_setting_rejects_bad_values():
+    with pytest.raises(ValueError, match="representation"):
+        workloads.Setting("rbf", 2, 10)
+    with pytest.raises(ValueError, match="dims"):
+        workloads.Setting("tc", 0, 10)
