@@ -136,6 +136,8 @@ def _start(rec, hist, sc, col, ist, cur_idx, cur_val, idx, val, out):
     """Begin an episode in the state ``idx``: clear the trace (a zero-scale epoch), predict."""
     sc[S] = 0.0
     _new_epoch(rec, hist, sc, col, ist)
+    # the cleared trace makes the first state's continuation irrelevant; 1 keeps s = 1
+    sc[GAMMA_CUR] = 1.0
     if ist[STARTED] == 1:
         ist[TIME] += 1
     ist[STARTED] = 1
@@ -227,7 +229,6 @@ def _run(rec, hist, sc, col, ist, cur_idx, cur_val, flat_idx, offsets, flat_val,
         idx = flat_idx[lo:hi]
         val = flat_val[:0] if binary else flat_val[lo:hi]
         if ist[STARTED] == 0:
-            sc[GAMMA_CUR] = gammas[t]
             _start(rec, hist, sc, col, ist, cur_idx, cur_val, idx, val, out[t])
         else:
             _advance(rec, hist, sc, col, ist, cur_idx, cur_val, idx, val, cs[t], gammas[t], out[t])

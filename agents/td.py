@@ -64,7 +64,7 @@ import numpy as np
 from agents import _kernels as kn
 from agents.config import DIVERGENCE_FACTOR, FLUSH_BELOW, RENORM_BELOW
 
-__all__ = ["SharedTraceTD", "TrueOnlineTD"]
+__all__ = ["SharedTraceTD", "TrueOnlineTD", "check_params"]
 
 _EMPTY = np.empty(0, dtype=np.float64)
 _ERRORS = {
@@ -82,6 +82,20 @@ def _check_unit(name: str, x: float) -> float:
     if not 0.0 <= x <= 1.0:
         raise ValueError(f"{name} must lie in [0, 1], got {x}")
     return float(x)
+
+
+def check_params(n_features: int, alpha: float, lam: float, n_outputs: int = 1) -> None:
+    """Raise TypeError/ValueError naming the first bad learner parameter."""
+    for name, val in (("n_features", n_features), ("n_outputs", n_outputs)):
+        if isinstance(val, bool) or not isinstance(val, int | np.integer):
+            raise TypeError(f"{name} must be an int, got {type(val).__name__}")
+        if val < 1:
+            raise ValueError(f"{name} must be >= 1, got {val}")
+    if isinstance(alpha, bool) or not isinstance(alpha, int | float | np.floating):
+        raise TypeError(f"alpha must be a real number, got {type(alpha).__name__}")
+    if not (np.isfinite(alpha) and alpha > 0):
+        raise ValueError(f"alpha must be a finite number > 0, got {alpha}")
+    _check_unit("lam", lam)
 
 
 def _as_indices(indices: object, name: str = "indices") -> np.ndarray:
@@ -125,16 +139,8 @@ class SharedTraceTD:
         *,
         alpha_per_active: bool = False,
     ) -> None:
-        for name, val in (("n_features", n_features), ("n_outputs", n_outputs)):
-            if isinstance(val, bool) or not isinstance(val, int | np.integer):
-                raise TypeError(f"{name} must be an int, got {type(val).__name__}")
-            if val < 1:
-                raise ValueError(f"{name} must be >= 1, got {val}")
-        if isinstance(alpha, bool) or not isinstance(alpha, int | float | np.floating):
-            raise TypeError(f"alpha must be a real number, got {type(alpha).__name__}")
-        if not (np.isfinite(alpha) and alpha > 0):
-            raise ValueError(f"alpha must be a finite number > 0, got {alpha}")
-        self._lam = _check_unit("lam", lam)
+        check_params(n_features, alpha, lam, n_outputs)
+        self._lam = float(lam)
         self._alpha = float(alpha)
         self._n = int(n_features)
         self._g = int(n_outputs)
