@@ -1,11 +1,32 @@
 """bento_gym: a MuJoCo-simulated Bento Arm doing the sorting trials of Travnik & Pilarski (2017).
 
 Importing the package registers the Gymnasium environments ``BentoArm/Sorting-v0`` and
-``BentoArm/Replay-v0``.
+``BentoArm/Replay-v0`` (string entry points: nothing is compiled at import).
 """
 
 from __future__ import annotations
 
+from typing import Any
+
+from gymnasium.envs.registration import register, registry
+
+from bento_gym.operator import SortingOperator
 from bento_gym.signals import SENSOR_SUBSETS, SIGNALS
 
-__all__ = ["SENSOR_SUBSETS", "SIGNALS"]
+__all__ = ["SENSOR_SUBSETS", "SIGNALS", "SortingOperator", "read_stream", "record_stream"]
+
+for _env_id, _entry_point in (
+    ("BentoArm/Sorting-v0", "bento_gym.envs.sorting:SortingEnv"),
+    ("BentoArm/Replay-v0", "bento_gym.envs.replay:ReplayEnv"),
+):
+    if _env_id not in registry:
+        register(id=_env_id, entry_point=_entry_point, disable_env_checker=False)
+
+
+def __getattr__(name: str) -> Any:
+    # The stream functions pull in pandas and MuJoCo: load them on first use.
+    if name in ("record_stream", "read_stream"):
+        from bento_gym import streams
+
+        return getattr(streams, name)
+    raise AttributeError(f"module 'bento_gym' has no attribute {name!r}")

@@ -1,0 +1,123 @@
+"""Constants of the simulated Bento Arm: the MJCF file, servo specifications, task layout.
+
+Every number names its source: [EM] the ROBOTIS e-manual, [RNG]/[KIN] the lab's
+brachIOplexus utilities, [EST] an estimate (placeholder for proper system identification).
+The MJCF (``assets/bento_arm.xml``) holds the geometry and the actuator gains.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from bento_gym.signals import JOINT_RANGES, JOINTS
+
+__all__ = [
+    "BIN_SHOULDER",
+    "DROP_ELBOW",
+    "GRIP_CONTACT",
+    "HOME",
+    "MODEL_PATH",
+    "MODEL_VERSION",
+    "OBJECTS",
+    "PICK_ELBOW",
+    "SERVOS",
+    "TICK",
+    "VELOCITY_UNIT",
+    "ObjectSpec",
+    "ServoSpec",
+    "action_to_goal",
+    "goal_to_action",
+]
+
+MODEL_PATH: Path = Path(__file__).resolve().parent / "assets" / "bento_arm.xml"
+# Bumped whenever the model, sensors or operator change what a stream contains (stream cache key).
+MODEL_VERSION: str = "bento-arm-sim-1"
+
+TICK: float = 2.0 * np.pi / 4096.0  # 12-bit absolute encoder [EM]
+VELOCITY_UNIT: float = 0.114 * 2.0 * np.pi / 60.0  # Present Speed: 0.114 rpm per unit [EM]
+
+
+@dataclass(frozen=True)
+class ServoSpec:
+    """Datasheet and thermal constants of one Dynamixel servo (12 V).
+
+    Attributes:
+        model: Servo model name.
+        stall_torque: Stall torque, N m [EM].
+        no_load_speed: No-load speed, rad/s [EM].
+        stall_current: Stall current, A [EM].
+        r_winding_case: Thermal resistance winding to case, K/W [EST].
+        r_case_ambient: Thermal resistance case to ambient, K/W [EST].
+        tau_winding: Thermal time constant of the winding, s [EST].
+        tau_case: Thermal time constant of the case, s [EST].
+    """
+
+    model: str
+    stall_torque: float
+    no_load_speed: float
+    stall_current: float
+    r_winding_case: float
+    r_case_ambient: float
+    tau_winding: float
+    tau_case: float
+
+    @property
+    def winding_resistance(self) -> float:
+        """Winding resistance, ohm: 12 V over the stall current."""
+        return 12.0 / self.stall_current
+
+
+def _rpm(value: float) -> float:
+    return value * 2.0 * np.pi / 60.0
+
+
+_MX28 = ServoSpec("MX-28", 2.5, _rpm(55), 1.4, 4.0, 14.0, 25.0, 600.0)
+_MX64 = ServoSpec("MX-64", 6.0, _rpm(63), 4.1, 3.0, 11.0, 30.0, 700.0)
+_MX106 = ServoSpec("MX-106", 8.4, _rpm(45), 5.2, 2.5, 9.0, 35.0, 800.0)
+
+# Servo per joint, in bento_gym.signals.JOINTS order (bill of materials).
+SERVOS: tuple[ServoSpec, ...] = (_MX64, _MX106, _MX28, _MX28, _MX28)
+
+# The task layout (the lab's is not published) [EST]. Joint order: shoulder, elbow,
+# wrist rotation, wrist flexion, gripper. The start pose is at the pick-up end of the
+# shoulder's sweep, the elbow lifted, the gripper open (hand "open" 1.14 rad [RNG]).
+HOME: np.ndarray = np.array([-0.5, -0.3, 0.0, 0.3, 1.0])
+PICK_ELBOW: float = 0.5  # elbow angle that puts the chopstick pads around the object
+DROP_ELBOW: float = 0.3  # elbow angle over a bin (the bins are placed for it in the MJCF)
+# Gripper angle at which both pads first touch the 4 cm object (measured in this model).
+GRIP_CONTACT: float = 0.62
+# Shoulder angle of each bin (the bins are placed at these in the MJCF).
+BIN_SHOULDER: dict[str, float] = {"light": 0.1, "medium": 0.5, "heavy": 0.9}
+
+
+@dataclass(frozen=True)
+class ObjectSpec:
+    """One of the three sorted objects: same 4 x 4 x 7 cm box, different mass [EST]."""
+
+    name: str
+    mass: float
+    rgba: tuple[float, float, float, float]
+
+
+OBJECTS: dict[str, ObjectSpec] = {
+    "light": ObjectSpec("light", 0.05, (0.95, 0.85, 0.25, 1.0)),
+    "medium": ObjectSpec("medium", 0.20, (0.25, 0.65, 0.95, 1.0)),
+    "heavy": ObjectSpec("heavy", 0.40, (0.85, 0.25, 0.25, 1.0)),
+}
+
+_RANGES = np.array([JOINT_RANGES[j] for j in JOINTS])
+_CENTRE = _RANGES.mean(axis=1)
+_HALF = 0.5 * (_RANGES[:, 1] - _RANGES[:, 0])
+
+
+def action_to_goal(action: np.ndarray) -> np.ndarray:
+    """Goal positions (rad) of a normalised action: -1 / +1 are each joint's lower / upper limit."""
+    return _CENTRE + _HALF * np.asarray(action, dtype=np.float64)
+
+
+def goal_to_action(goal: np.ndarray) -> np.ndarray:
+    """The normalised action (float32) commanding the goal positions ``goal`` (rad)."""
+    return ((np.asarray(goal, dtype=np.float64) - _CENTRE) / _HALF).astype(np.float32)

@@ -1,0 +1,1 @@
+"""The Bento Arm Gymnasium environments: ``sorting`` (MuJoCo) and ``replay`` (a recorded stream)."""

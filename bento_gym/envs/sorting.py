@@ -1,0 +1,270 @@
+"""``BentoArm/Sorting-v0``: the MuJoCo-simulated Bento Arm through one session of sorting trials.
+
+The env owns the session (a seeded shuffle of the trials' objects), the physics and the
+sensors; the operator (e.g. :class:`bento_gym.SortingOperator`) is the policy. A trial's
+phase follows what happens to the object: ``reach`` until both chopstick pads touch it,
+``grasp`` until it is lifted off the pedestal, ``carry`` until the pads let go, ``release``
+until it lies still, ``return`` until the arm is back at its start pose; then the next
+trial's object is placed on the pedestal.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any, ClassVar
+
+import mujoco
+import numpy as np
+from gymnasium import spaces
+from gymnasium.envs.mujoco.mujoco_env import MujocoEnv
+from gymnasium.utils import EzPickle
+
+from bento_gym.arm import BIN_SHOULDER, HOME, MODEL_PATH, OBJECTS, SERVOS, action_to_goal
+from bento_gym.sensors import ServoSensors
+from bento_gym.signals import JOINTS, SIGNALS, resolve_sensors, signal_bounds
+
+__all__ = ["PHASES", "SortingEnv", "session_objects"]
+
+PHASES: tuple[str, ...] = ("reach", "grasp", "carry", "release", "return")
+_REACH, _GRASP, _CARRY, _RELEASE, _RETURN = range(len(PHASES))
+
+_LIFTED = 0.01  # m above its start height: the object has left the pedestal
+_AT_REST = 0.02  # m/s: the released object lies still
+_HOME_TOLERANCE = 0.08  # rad, per joint: the arm is back at its start pose
+_HOME_SPEED = 0.2  # rad/s, per joint
+_BIN_HALF_WIDTH = 0.06  # m, inner half width of a bin (see the MJCF)
+
+_DEFAULT_CAMERA = {
+    "distance": 1.3,
+    "azimuth": 215.0,
+    "elevation": -32.0,
+    "lookat": (0.3, 0.05, 0.2),
+}
+
+
+def session_objects(n_trials: int, rng: np.random.Generator) -> list[str]:
+    """A shuffled list of ``n_trials`` object names, the three as balanced as possible."""
+    names = list(OBJECTS)
+    order = [names[i % len(names)] for i in range(n_trials)]
+    return [order[i] for i in rng.permutation(n_trials)]
+
+
+class SortingEnv(MujocoEnv, EzPickle):
+    """The Bento Arm sorting three objects by weight into three bins (Travnik & Pilarski 2017).
+
+    One episode is one session of ``n_trials`` shuffled trials; it is truncated at the end of
+    the last trial and never terminates. Control runs at 30 Hz (1/600 s x 20 substeps).
+
+    ===========  =======================  ================================================
+    space        shape, dtype             content
+    ===========  =======================  ================================================
+    action       (5,) float32 in [-1, 1]  goal positions of shoulder, elbow, wrist
+                                          rotation, wrist flexion, gripper; -1 / +1 is the
+                                          joint's lower / upper limit (see
+                                          :func:`bento_gym.arm.action_to_goal`)
+    observation  (len(sensors),) float64  the chosen signals, bounds from
+                                          :data:`bento_gym.signals.SIGNAL_BOUNDS`
+    ===========  =======================  ================================================
+
+    ``info``: ``signals`` (dict of all 25 signals by name), ``time`` (s), ``trial`` (index),
+    ``object`` (name), ``bin_shoulder`` (its bin's shoulder angle, rad), ``phase``,
+    ``trial_time`` (s since the trial began), ``landed`` (bin the trial's object came to rest in,
+    ``"none"`` if outside every bin, ``None`` until it rests).
+
+    Actions outside [-1, 1] are clipped to it (as a servo clamps its goal position to its
+    angle limits); a NaN or infinite action raises ``ValueError``. Readings beyond the bounds are
+    clipped to them.
+
+    Args:
+        sensors: ``"2d"``, ``"8d"``, ``"12d"``, ``"all"`` or a sequence of signal names.
+        n_trials: Trials in the session (objects balanced and shuffled by the seed).
+        noise: Scale of the sensor noise (0: noiseless but quantised readings).
+        ambient_temperature: Ambient and initial servo temperature, deg C.
+        trial_timeout: A trial that has not ended after this many seconds is ended (a failure).
+        render_mode: ``None``, ``"rgb_array"``, ``"depth_array"`` or ``"human"``.
+        width: Render width, pixels.
+        height: Render height, pixels.
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {
+        "render_modes": ["human", "rgb_array", "depth_array"],
+        "render_fps": 30,
+    }
+
+    def __init__(
+        self,
+        sensors: str | Sequence[str] = "all",
+        n_trials: int = 90,
+        noise: float = 1.0,
+        ambient_temperature: float = 25.0,
+        trial_timeout: float = 40.0,
+        render_mode: str | None = None,
+        width: int = 480,
+        height: int = 360,
+    ) -> None:
+        if isinstance(n_trials, bool) or not isinstance(n_trials, int | np.integer):
+            raise TypeError(f"n_trials must be an int, got {type(n_trials).__name__}")
+        if n_trials < 1:
+            raise ValueError(f"n_trials must be >= 1, got {n_trials}")
+        if not trial_timeout > 0:
+            raise ValueError(f"trial_timeout must be > 0 s, got {trial_timeout}")
+        EzPickle.__init__(
+            self, sensors, n_trials, noise, ambient_temperature, trial_timeout, render_mode,
+            width, height,
+        )  # fmt: skip
+        self.sensors = resolve_sensors(sensors)
+        self.n_trials = int(n_trials)
+        self.trial_timeout = float(trial_timeout)
+        low, high = signal_bounds(self.sensors)
+        MujocoEnv.__init__(
+            self,
+            str(MODEL_PATH),
+            frame_skip=20,
+            observation_space=spaces.Box(low, high, dtype=np.float64),
+            render_mode=render_mode,
+            width=width,
+            height=height,
+            default_camera_config=_DEFAULT_CAMERA,
+        )
+        self._select = np.array([SIGNALS.index(s) for s in self.sensors])
+        self._obs_low, self._obs_high = low, high
+        m = self.model
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(m.nu,), dtype=np.float32)
+        self._sensors = ServoSensors(
+            SERVOS, m.actuator_forcerange[:, 1].copy(), ambient_temperature, noise
+        )
+        self._object_body = m.body("object").id
+        self._object_geom = m.geom("object").id
+        self._pads = np.array([m.geom("fixed_pad").id, m.geom("moving_pad").id])
+        self._object_qpos = m.jnt_qposadr[m.joint("object").id]
+        self._object_qvel = m.jnt_dofadr[m.joint("object").id]
+        self._object_start = self.init_qpos[self._object_qpos : self._object_qpos + 7].copy()
+        self._unit_inertia = m.body_inertia[self._object_body] / m.body_mass[self._object_body]
+        self._bins = {
+            name: (m.body(f"bin_{name}").pos[:2].copy(), m.body(f"bin_{name}").pos[2])
+            for name in BIN_SHOULDER
+        }
+        self._scratch = mujoco.MjData(m)
+        self._readings = np.zeros((len(JOINTS), 5))
+        self._signals = self._readings.reshape(-1)  # a view in SIGNALS order
+        self._objects: list[str] = []
+        self._steps = 0
+        self.time = 0.0
+
+    # -- session bookkeeping -------------------------------------------------------------
+
+    def _start_trial(self, trial: int) -> None:
+        self.trial = trial
+        self.object = self._objects[trial]
+        self.phase = _REACH
+        self.landed: str | None = None
+        self.trial_start = self.time
+        spec = OBJECTS[self.object]
+        m, d = self.model, self.data
+        m.body_mass[self._object_body] = spec.mass
+        m.body_inertia[self._object_body] = self._unit_inertia * spec.mass
+        m.geom_rgba[self._object_geom] = spec.rgba
+        mujoco.mj_setConst(m, self._scratch)  # constraint scaling follows the new mass
+        d.qpos[self._object_qpos : self._object_qpos + 7] = self._object_start
+        d.qvel[self._object_qvel : self._object_qvel + 6] = 0.0
+
+    def _pads_touching(self) -> bool:
+        ncon = self.data.ncon
+        if ncon == 0:
+            return False
+        geoms = self.data.contact.geom[:ncon]
+        with_object = geoms[(geoms[:, 0] == self._object_geom) | (geoms[:, 1] == self._object_geom)]
+        return bool(np.isin(self._pads, with_object).all())
+
+    def _landing_bin(self, xyz: np.ndarray) -> str:
+        for name, (centre, floor) in self._bins.items():
+            if np.abs(xyz[:2] - centre).max() <= _BIN_HALF_WIDTH and xyz[2] < floor + 0.1:
+                return name
+        return "none"
+
+    def _advance_phase(self) -> bool:
+        """Move the trial's phase on from what the object does; True when the trial ended."""
+        d = self.data
+        if self.phase == _REACH:
+            if self._pads_touching():
+                self.phase = _GRASP
+        elif self.phase == _GRASP:
+            lift = d.qpos[self._object_qpos + 2] - self._object_start[2]
+            if lift > _LIFTED and self._pads_touching():
+                self.phase = _CARRY
+        elif self.phase == _CARRY:
+            if not self._pads_touching():
+                self.phase = _RELEASE
+        elif self.phase == _RELEASE:
+            speed = np.abs(d.qvel[self._object_qvel : self._object_qvel + 3]).max()
+            if speed < _AT_REST:
+                self.landed = self._landing_bin(d.qpos[self._object_qpos : self._object_qpos + 3])
+                self.phase = _RETURN
+        else:
+            home = np.abs(d.qpos[:5] - HOME).max() < _HOME_TOLERANCE
+            if home and np.abs(d.qvel[:5]).max() < _HOME_SPEED:
+                return True
+        return self.time - self.trial_start > self.trial_timeout
+
+    # -- gymnasium API -------------------------------------------------------------------
+
+    def reset_model(self) -> np.ndarray:
+        """Start a session: shuffle the trials, put the arm at its start pose, cool the servos."""
+        self._objects = session_objects(self.n_trials, self.np_random)
+        qpos = self.init_qpos.copy()
+        qpos[:5] = HOME
+        self.data.ctrl[:] = HOME
+        self.set_state(qpos, self.init_qvel)
+        self._steps = 0
+        self.time = 0.0
+        self._sensors.reset()
+        self._start_trial(0)
+        self._next_trial = False
+        self._read_sensors()
+        return self._get_obs()
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """Send the five goal positions, simulate 1/30 s, read the sensors."""
+        action = np.asarray(action, dtype=np.float64)
+        if action.shape != (5,):
+            raise ValueError(f"action must have shape (5,), got {action.shape}")
+        if not np.isfinite(action).all():
+            raise ValueError(f"action must be finite, got {action}")
+        if self._next_trial:
+            self._start_trial(self.trial + 1)
+            self._next_trial = False
+        self.data.ctrl[:] = action_to_goal(np.clip(action, -1.0, 1.0))
+        mujoco.mj_step(self.model, self.data, nstep=self.frame_skip)
+        self._steps += 1
+        self.time = self._steps * self.dt
+        ended = self._advance_phase()
+        truncated = ended and self.trial == self.n_trials - 1
+        self._next_trial = ended and not truncated
+        self._read_sensors()
+        if self.render_mode == "human":
+            self.render()
+        return self._get_obs(), 0.0, False, truncated, self._get_info()
+
+    def _read_sensors(self) -> None:
+        d = self.data
+        self._sensors.read(
+            d.qpos[:5], d.qvel[:5], d.actuator_force, self.dt, self.np_random, self._readings
+        )
+
+    def _get_obs(self) -> np.ndarray:
+        return np.clip(self._signals[self._select], self._obs_low, self._obs_high)
+
+    def _get_info(self) -> dict[str, Any]:
+        return {
+            "signals": dict(zip(SIGNALS, self._signals.tolist(), strict=True)),
+            "time": self.time,
+            "trial": self.trial,
+            "object": self.object,
+            "bin_shoulder": BIN_SHOULDER[self.object],
+            "phase": PHASES[self.phase],
+            "trial_time": self.time - self.trial_start,
+            "landed": self.landed,
+        }
+
+    def _get_reset_info(self) -> dict[str, Any]:
+        return self._get_info()

@@ -1,0 +1,107 @@
+"""The scripted operator of the sorting task: a policy ``action = operator(obs, info)``.
+
+At the start of every trial it plans, from its own seeded generator, a human-like sequence
+of smooth (minimum-jerk) joint motions: wait, reach down to the pick-up spot, close the
+gripper on the object, lift the elbow while swinging the shoulder toward the object's bin,
+lower, release, and return to the start pose. Timing, speed and via-points vary from trial
+to trial, so no two trials are identical.
+"""
+
+from __future__ import annotations
+
+import bisect
+from typing import Any
+
+import numpy as np
+
+from bento_gym.arm import DROP_ELBOW, GRIP_CONTACT, HOME, PICK_ELBOW, goal_to_action
+
+__all__ = ["SortingOperator"]
+
+_SHOULDER, _ELBOW, _WRIST_ROTATION, _WRIST_FLEXION, _GRIPPER = range(5)
+_SEED_TAG = 0x0BE7  # keeps the operator's random stream apart from an env seeded alike
+
+
+class _Track:
+    """A joint's goal over time: minimum-jerk moves between knots, holding after the last."""
+
+    def __init__(self, start: float) -> None:
+        self.times = [0.0]
+        self.values = [float(start)]
+
+    def move(self, begin: float, duration: float, target: float) -> float:
+        """Hold until ``begin``, then move to ``target`` in ``duration``; return the end time."""
+        begin = max(begin, self.times[-1])
+        if begin > self.times[-1]:
+            self.times.append(begin)
+            self.values.append(self.values[-1])
+        self.times.append(begin + duration)
+        self.values.append(float(target))
+        return begin + duration
+
+    def __call__(self, t: float) -> float:
+        i = bisect.bisect_right(self.times, t)
+        if i >= len(self.times):
+            return self.values[-1]
+        t0, t1 = self.times[i - 1], self.times[i]
+        s = (t - t0) / (t1 - t0)
+        blend = s * s * s * (10.0 + s * (-15.0 + 6.0 * s))
+        return self.values[i - 1] + (self.values[i] - self.values[i - 1]) * blend
+
+
+class SortingOperator:
+    """Scripted, human-like operator performing the sorting trials of ``BentoArm/Sorting-v0``.
+
+    It reads ``info["trial"]``, ``info["trial_time"]`` and ``info["bin_shoulder"]``; the
+    observation is not needed (the paper's operator followed a fixed routine).
+
+    Args:
+        seed: Seed of the operator's own generator (its trial-to-trial variability).
+    """
+
+    def __init__(self, seed: int | None = None) -> None:
+        self.seed = seed
+        self._rng = np.random.default_rng(None if seed is None else [seed, _SEED_TAG])
+        self._trial: int | None = None
+        self._tracks: list[_Track] = []
+
+    def __call__(self, obs: np.ndarray, info: dict[str, Any]) -> np.ndarray:
+        """The normalised action commanding this step's five goal positions."""
+        trial = info["trial"]
+        if trial != self._trial:
+            self._plan(float(info["bin_shoulder"]))
+            self._trial = trial
+        t = float(info["trial_time"])
+        shoulder, elbow, rotation, flexion_offset, gripper = (track(t) for track in self._tracks)
+        # The wrist flexion keeps the hand level against the elbow (plus a small human tilt).
+        return goal_to_action([shoulder, elbow, rotation, flexion_offset - elbow, gripper])
+
+    def _plan(self, bin_shoulder: float) -> None:
+        u = self._rng.uniform
+        sh, el, rot = _Track(HOME[_SHOULDER]), _Track(HOME[_ELBOW]), _Track(HOME[_WRIST_ROTATION])
+        # The flexion track is the hand's tilt from level; the goal adds -elbow (see __call__).
+        flex = _Track(HOME[_WRIST_FLEXION] + HOME[_ELBOW])
+        grip = _Track(HOME[_GRIPPER])
+        self._tracks = [sh, el, rot, flex, grip]
+
+        t = u(0.5, 1.0)  # reaction time at the start pose
+        t = el.move(t, u(1.4, 1.9), PICK_ELBOW)
+        flex.move(t - 0.6, 0.5, 0.0)  # level the hand exactly before the pads reach the object
+        t = grip.move(t + u(0.2, 0.4), u(0.5, 0.8), GRIP_CONTACT - u(0.08, 0.12))
+        lift = t + u(0.25, 0.45)
+        carried = el.move(lift, u(0.9, 1.3), -0.25 + u(-0.05, 0.05))
+        swing = lift + u(0.2, 0.5)
+        arrive = sh.move(
+            swing, u(1.6, 2.2) * (0.6 + 0.4 * abs(bin_shoulder - HOME[0])), bin_shoulder
+        )
+        # Via-points: the elbow drifts while carrying, the wrist turns a little and back.
+        el.move(max(carried, arrive - 0.8), 0.6, el.values[-1] + u(-0.06, 0.04))
+        mid = 0.5 * (swing + arrive)
+        rot.move(swing, mid - swing, u(-0.3, 0.3))
+        rot.move(mid, arrive - mid, 0.0)
+        t = el.move(arrive + u(0.1, 0.3), u(0.8, 1.1), DROP_ELBOW + u(-0.03, 0.03))
+        t = grip.move(t + u(0.1, 0.3), u(0.4, 0.6), HOME[_GRIPPER])
+        back = t + u(0.4, 0.7)
+        sh.move(back, u(1.8, 2.4), HOME[_SHOULDER])
+        el.move(back, u(1.0, 1.4), HOME[_ELBOW])
+        flex.move(back, 1.0, HOME[_WRIST_FLEXION] + HOME[_ELBOW])
