@@ -18,10 +18,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from representations.tile_coding import IHT
-from representations.tile_coding import tiles as tiles3
-
-from .peers import NumpySelectiveKanerva, pyfixedreps_tile_coder
+from .peers import NumpySelectiveKanerva, plain_tiles3, pyfixedreps_tile_coder
 from .timing import sample_ns, summarize_ns
 from .workloads import kanerva_coder, observations, tile_coder
 
@@ -94,12 +91,11 @@ def _tc_rows(n: int, seed: int) -> list[dict]:
         rust = _row(dense_name, ours_dense, "PyFixedReps (Rust)", None, error=str(exc))
     # tiles3 with an IHT computes exactly what our default coder (hashing="table") does.
     hashed = tile_coder(dims, tiles, tilings, memory)
-    iht = IHT(memory)
     plain = _row(
         f"{name} hashed into {memory}",
         _time(hashed.encode, xs, n),
         "plain-Python tiles3",
-        _time(lambda x: tiles3(iht, tilings, (x * tiles).tolist()), xs, max(n // 10, 50)),
+        _time(plain_tiles3(memory, tilings, tiles), xs, max(n // 10, 50)),
         target_us=1.5,
     )
     return [rust, plain]

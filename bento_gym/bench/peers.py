@@ -7,7 +7,8 @@
 - :func:`pyfixedreps_tile_coder`: PyFixedReps' Rust tile coder (PyPI ``pyfixedreps-andnp``,
   installed by the ``bench`` extra). It tiles the unit cube into ``tiles**dims`` cells per tiling
   with no hashing, so the benchmark compares it with ours at the same dims, tiles and tilings.
-- The plain-Python tiles3 peer is :func:`representations.tile_coding.tiles` itself.
+- :func:`plain_tiles3`: the plain-Python tiles3 (:func:`representations.tile_coding.tiles`
+  with an ``IHT``) on the unit cube, as a user of Sutton's reference calls it.
 """
 
 from __future__ import annotations
@@ -16,7 +17,9 @@ from collections.abc import Callable
 
 import numpy as np
 
-__all__ = ["NumpySelectiveKanerva", "pyfixedreps_tile_coder"]
+from representations.tile_coding import IHT, tiles
+
+__all__ = ["NumpySelectiveKanerva", "plain_tiles3", "pyfixedreps_tile_coder"]
 
 
 class NumpySelectiveKanerva:
@@ -81,3 +84,17 @@ def pyfixedreps_tile_coder(dims: int, tiles: int, tilings: int) -> tuple[Callabl
         TileCoderConfig(tiles=tiles, tilings=tilings, dims=dims, input_ranges=[(0.0, 1.0)] * dims)
     )
     return coder.get_indices, int(coder.features())
+
+
+def plain_tiles3(memory: int, tilings: int, tiles_per_dim: int) -> Callable:
+    """tiles3 on the unit cube with a fresh ``IHT(memory)``: ``encode(x) -> list[int]``.
+
+    The floats are scaled to tile units, ``x * tiles_per_dim``, as tiles3 expects; the indices
+    then equal those of ``TileCoder(..., tiles_per_dim, tilings, memory=memory)``.
+    """
+    iht = IHT(memory)
+
+    def encode(x: np.ndarray) -> list[int]:
+        return tiles(iht, tilings, (x * tiles_per_dim).tolist())
+
+    return encode

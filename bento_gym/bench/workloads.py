@@ -16,6 +16,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from agents import TrueOnlineTD
+from representations import SelectiveKanervaCoder, TileCoder
+
 from .timing import summarize_ns
 
 __all__ = [
@@ -97,22 +100,16 @@ def tile_coder(
     ``memory=None`` gives every tile its own feature; otherwise tiles are hashed into
     ``memory`` features with the coder's default, collision-free table (tiles3's IHT order).
     """
-    from representations import TileCoder
-
     return TileCoder(np.zeros(dims), np.ones(dims), tiles, tilings, memory=memory, offsets=offsets)
 
 
 def kanerva_coder(dims: int, n_prototypes: int, eta: float, seed: int) -> object:
     """Our :class:`representations.SelectiveKanervaCoder` on the unit cube."""
-    from representations import SelectiveKanervaCoder
-
     return SelectiveKanervaCoder(np.zeros(dims), np.ones(dims), n_prototypes, eta, seed)
 
 
 def learner_for(coder: object) -> object:
     """A true online TD(lambda) learner sized for ``coder`` (step size 0.1 / active features)."""
-    from agents import TrueOnlineTD
-
     return TrueOnlineTD(coder.n_features, alpha=0.1 / coder.n_active, lam=LAMBDA)
 
 
