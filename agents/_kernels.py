@@ -1,19 +1,24 @@
 """Compiled kernels of the sparse true online TD(lambda) with a shared, lazily scaled trace.
 
 Private: only :mod:`agents.td` calls these, after validating shapes and dtypes. The state of
-one learner (one dutch trace, ``G`` weight columns) lives in a few arrays:
+one learner (one dutch trace, ``G`` weight columns) lives in four arrays, few so that a call
+from Python stays cheap:
 
-- ``rec`` (n, 2 + G) float64, one row per feature: ``[e_tilde, epoch, theta_tilde_0..G-1]``
-  (the epoch is stored as a float, exact below 2**53), so one feature is one memory record.
+- ``rec`` (n, W >= 2 + G) float64, one row per feature:
+  ``[e_tilde, epoch, theta_tilde_0..G-1, padding]`` (the epoch as a float, exact below
+  2**53); one feature is one memory record, padded to 32 bytes when ``G = 1``.
 - ``hist`` (capacity, 1 + G): for every finished epoch ``k``, ``[s_k, A_k[0..G-1]]``.
-- ``sc`` float64 scalars, ``col`` (5, G) float64 per-column scalars and ``ist`` int64
-  counters, indexed by the constants below.
-- ``cur_idx``/``cur_val``: the current state's active features (``cur_val`` empty = binary).
+- ``st`` float64 rows: ``st[SC]`` scalars (indexed by ``S``, ``GAMMA_CUR``, ...), rows
+  ``A``, ``V``, ``VOLD``, ``VNEXT``, ``MAXC`` per column, ``CUM`` (cumulants in), ``OUT``
+  (predictions out) and ``CUR_VAL`` (the current state's feature values).
+- ``it`` int64 rows: ``it[CNT]`` counters (``K``, ``STARTED``, ``TIME``, ``NCUR``,
+  ``BINARY``, then per column the time it diverged, -1 while finite) and ``it[CUR_IDX]``
+  (the current state's feature indices).
 
 Within an epoch the true values are ``e = s * e_tilde`` and
 ``theta = theta_tilde + e_tilde * A``. A feature row is brought up to date (:func:`_sync`)
-when touched. Kernels that take feature indices check them before any memory access and
-return a non-zero code instead of indexing out of bounds.
+when touched. Kernels that take feature indices from a caller check them before any memory
+access and return a non-zero code instead of indexing out of bounds.
 """
 
 from __future__ import annotations
@@ -23,17 +28,18 @@ import numpy as np
 
 __all__: list[str] = []
 
-# sc: float64 scalars
+# rows of st
+SC, A, V, VOLD, VNEXT, MAXC, CUM, OUT, CUR_VAL = range(9)
+N_ST_ROWS = 9
+# columns of st[SC]
 S, GAMMA_CUR, ALPHA, LAM, PER_ACTIVE, RENORM, FLUSH, DIVF = range(8)
 N_SC = 8
-# col: per-column rows
-A, V, VOLD, VNEXT, MAXC = range(5)
-N_COL = 5
-# ist: int64 counters, then one "diverged at" time per column (-1 while finite)
-K, STARTED, TIME, NCUR = range(4)
-N_IST = 4
+# rows of it, and columns of it[CNT] (then one "diverged at" per column)
+CNT, CUR_IDX = range(2)
+K, STARTED, TIME, NCUR, BINARY = range(5)
+N_CNT = 5
 
-OK, BAD_INDEX, BAD_VALUE, BAD_CUMULANT = range(4)
+OK, BAD_INDEX, BAD_VALUE, BAD_CUMULANT, NEED_ROOM = range(5)
 
 
 @numba.njit(cache=True, inline="always")
@@ -59,16 +65,15 @@ def _check(idx, val, c, n):
 
 
 @numba.njit(cache=True)
-def _sync(rec, hist, row, k_now, flush):
+def _sync(rec, hist, row, k_now, n_col, flush):
     """Bring feature ``row`` from its epoch to epoch ``k_now`` (at most a few epochs of work)."""
-    ep = np.int64(rec[row, 1])
-    if ep == k_now:
+    if rec[row, 1] == k_now:
         return
     et = rec[row, 0]
     if et != 0.0:
-        n_col = rec.shape[1] - 2
-        # The first epoch may have shrunk an entry touched late in it by little; only the
-        # decay over later epochs counts towards flushing.
+        ep = np.int64(rec[row, 1])
+        # The first epoch may barely shrink an entry touched late in it; only the decay over
+        # later epochs counts towards flushing.
         decay = 1.0
         first = True
         while ep < k_now and et != 0.0:
@@ -87,140 +92,166 @@ def _sync(rec, hist, row, k_now, flush):
 
 
 @numba.njit(cache=True)
-def _dot(rec, g, a_g, idx, val):
-    total = 0.0
-    for j in range(idx.shape[0]):
-        i = idx[j]
-        total += (rec[i, 2 + g] + rec[i, 0] * a_g) * _val(val, j)
-    return total
-
-
-@numba.njit(cache=True)
-def _new_epoch(rec, hist, sc, col, ist):
+def _new_epoch(hist, st, it, n_col):
     """Close the current epoch: record its scale and accumulators, restart at s = 1, A = 0."""
-    k_now = ist[K]
-    hist[k_now, 0] = sc[S]
-    for g in range(col.shape[1]):
-        hist[k_now, 1 + g] = col[A, g]
-        col[A, g] = 0.0
-    ist[K] = k_now + 1
-    sc[S] = 1.0
+    k_now = it[CNT, K]
+    hist[k_now, 0] = st[SC, S]
+    for g in range(n_col):
+        hist[k_now, 1 + g] = st[A, g]
+        st[A, g] = 0.0
+    it[CNT, K] = k_now + 1
+    st[SC, S] = 1.0
 
 
 @numba.njit(cache=True)
-def _predict(rec, hist, sc, col, ist, idx, val, out):
-    """Sync ``idx``, set each column's prediction, flag divergence, write ``out`` (NaN if so)."""
-    for j in range(idx.shape[0]):
-        _sync(rec, hist, idx[j], ist[K], sc[FLUSH])
-    for g in range(col.shape[1]):
-        v = _dot(rec, g, col[A, g], idx, val)
-        col[V, g] = v
-        if ist[N_IST + g] < 0 and (not np.isfinite(v) or abs(v) > sc[DIVF] * (1.0 + col[MAXC, g])):
-            ist[N_IST + g] = ist[TIME]
-        out[g] = v if ist[N_IST + g] < 0 else np.nan
+def _predict(rec, st, it, idx, val, n_col, out):
+    """Each column's prediction for (synced) ``idx``; flags divergence, writes ``out``."""
+    for g in range(n_col):
+        a_g = st[A, g]
+        v = 0.0
+        for j in range(idx.shape[0]):
+            i = idx[j]
+            v += (rec[i, 2 + g] + rec[i, 0] * a_g) * _val(val, j)
+        st[V, g] = v
+        if it[CNT, N_CNT + g] < 0 and (
+            not np.isfinite(v) or abs(v) > st[SC, DIVF] * (1.0 + st[MAXC, g])
+        ):
+            it[CNT, N_CNT + g] = it[CNT, TIME]
+        out[g] = v if it[CNT, N_CNT + g] < 0 else np.nan
 
 
 @numba.njit(cache=True)
-def _set_current(cur_idx, cur_val, ist, idx, val):
+def _set_current(st, it, idx, val):
     m = idx.shape[0]
     for j in range(m):
-        cur_idx[j] = idx[j]
-    if cur_val.shape[0] > 0:
+        it[CUR_IDX, j] = idx[j]
+    if val.shape[0] > 0:
         for j in range(m):
-            cur_val[j] = _val(val, j)
-    ist[NCUR] = m
+            st[CUR_VAL, j] = val[j]
+    it[CNT, NCUR] = m
+    it[CNT, BINARY] = 1 if val.shape[0] == 0 else 0
 
 
 @numba.njit(cache=True)
-def _start(rec, hist, sc, col, ist, cur_idx, cur_val, idx, val, out):
+def _start(rec, hist, st, it, idx, val, out):
     """Begin an episode in the state ``idx``: clear the trace (a zero-scale epoch), predict."""
-    sc[S] = 0.0
-    _new_epoch(rec, hist, sc, col, ist)
+    n_col = hist.shape[1] - 1
+    st[SC, S] = 0.0
+    _new_epoch(hist, st, it, n_col)
     # the cleared trace makes the first state's continuation irrelevant; 1 keeps s = 1
-    sc[GAMMA_CUR] = 1.0
-    if ist[STARTED] == 1:
-        ist[TIME] += 1
-    ist[STARTED] = 1
-    _predict(rec, hist, sc, col, ist, idx, val, out)
-    for g in range(col.shape[1]):
-        col[VOLD, g] = col[V, g]
-    _set_current(cur_idx, cur_val, ist, idx, val)
+    st[SC, GAMMA_CUR] = 1.0
+    if it[CNT, STARTED] == 1:
+        it[CNT, TIME] += 1
+    it[CNT, STARTED] = 1
+    for j in range(idx.shape[0]):
+        _sync(rec, hist, idx[j], it[CNT, K], n_col, st[SC, FLUSH])
+    _predict(rec, st, it, idx, val, n_col, out)
+    for g in range(n_col):
+        st[VOLD, g] = st[V, g]
+    _set_current(st, it, idx, val)
 
 
 @numba.njit(cache=True)
-def _advance(rec, hist, sc, col, ist, cur_idx, cur_val, idx, val, c, gamma, out):
+def _advance(rec, hist, st, it, idx, val, c, gamma, out):
     """One transition of true online TD(lambda) into the state ``idx``; O(active * G)."""
-    n_cur = ist[NCUR]
-    cidx = cur_idx[:n_cur]
-    cval = cur_val[:n_cur]
-    alpha = sc[ALPHA] / n_cur if (sc[PER_ACTIVE] != 0.0 and n_cur > 0) else sc[ALPHA]
-    gl = sc[GAMMA_CUR] * sc[LAM]
-    n_col = col.shape[1]
-    s = sc[S]
+    n_col = hist.shape[1] - 1
+    n_cur = it[CNT, NCUR]
+    cidx = it[CUR_IDX, :n_cur]
+    cval = st[CUR_VAL, :0] if it[CNT, BINARY] == 1 else st[CUR_VAL, :n_cur]
+    flush = st[SC, FLUSH]
+    alpha = st[SC, ALPHA]
+    if st[SC, PER_ACTIVE] != 0.0 and n_cur > 0:
+        alpha /= n_cur
+    gl = st[SC, GAMMA_CUR] * st[SC, LAM]
+    # Touch the next state's records first: independent loads overlap their cache misses.
+    touched = 0.0
+    for j in range(idx.shape[0]):
+        touched += rec[idx[j], 1]
     ex = 0.0
     for j in range(n_cur):
         ex += rec[cidx[j], 0] * _val(cval, j)
-    ex *= s
-    # e <- gamma * lam * e, lazily; a new epoch before the stored values lose precision
-    sc[S] = s * gl
-    if sc[S] < sc[RENORM]:
-        _new_epoch(rec, hist, sc, col, ist)
-    s = sc[S]
-    k_now = ist[K]
-    for j in range(n_cur):
-        _sync(rec, hist, cidx[j], k_now, sc[FLUSH])
-    for j in range(idx.shape[0]):
-        _sync(rec, hist, idx[j], k_now, sc[FLUSH])
+    ex *= st[SC, S]
+    # e <- gamma lam e, lazily; a new epoch before the stored values lose precision
+    st[SC, S] *= gl
+    if st[SC, S] < st[SC, RENORM]:
+        _new_epoch(hist, st, it, n_col)
+        for j in range(n_cur):
+            _sync(rec, hist, cidx[j], it[CNT, K], n_col, flush)
+    s = st[SC, S]
+    k_now = it[CNT, K]
     for g in range(n_col):
-        col[VNEXT, g] = _dot(rec, g, col[A, g], idx, val)
-    # e <- e + alpha (1 - gamma lam e.x) x, keeping theta = theta_tilde + e_tilde A unchanged
+        st[VNEXT, g] = 0.0
+    for j in range(idx.shape[0]):
+        i = idx[j]
+        _sync(rec, hist, i, k_now, n_col, flush)
+        x = _val(val, j)
+        for g in range(n_col):
+            st[VNEXT, g] += (rec[i, 2 + g] + rec[i, 0] * st[A, g]) * x
+    # theta <- theta + (delta + v - v_old) e - alpha (v - v_old) x, with e the updated trace;
+    # per column: the A increment (for the e part) and xc (for the x part)
+    for g in range(n_col):
+        st[VOLD, g], v_old = st[VNEXT, g], st[VOLD, g]
+        if it[CNT, N_CNT + g] >= 0:
+            st[OUT, g] = 0.0
+            continue
+        v = st[V, g]
+        delta = c[g] + gamma * st[VNEXT, g] - v
+        st[OUT, g] = alpha * (v - v_old)
+        st[MAXC, g] = max(st[MAXC, g], abs(c[g]))
+        # the increment of A is applied after e_tilde changes; keep it in V meanwhile
+        st[V, g] = (delta + v - v_old) * s
+    # e <- e + alpha (1 - gamma lam e.x) x, keeping theta unchanged (theta_tilde -= d A),
+    # fused with the x part of the theta update
     a = alpha * (1.0 - gl * ex) / s
     for j in range(n_cur):
         i = cidx[j]
-        d = a * _val(cval, j)
+        x = _val(cval, j)
+        d = a * x
         rec[i, 0] += d
         for g in range(n_col):
-            rec[i, 2 + g] -= d * col[A, g]
-    # theta <- theta + (delta + v - v_old) e - alpha (v - v_old) x
+            rec[i, 2 + g] -= d * st[A, g] + st[OUT, g] * x
     for g in range(n_col):
-        if ist[N_IST + g] >= 0:
-            continue
-        v = col[V, g]
-        v_old = col[VOLD, g]
-        delta = c[g] + gamma * col[VNEXT, g] - v
-        col[A, g] += (delta + v - v_old) * s
-        xc = alpha * (v - v_old)
-        for j in range(n_cur):
-            rec[cidx[j], 2 + g] -= xc * _val(cval, j)
-        col[VOLD, g] = col[VNEXT, g]
-        col[MAXC, g] = max(col[MAXC, g], abs(c[g]))
-    sc[GAMMA_CUR] = gamma
-    ist[TIME] += 1
-    _predict(rec, hist, sc, col, ist, idx, val, out)
-    _set_current(cur_idx, cur_val, ist, idx, val)
+        if it[CNT, N_CNT + g] < 0:
+            st[A, g] += st[V, g]
+    st[SC, GAMMA_CUR] = gamma
+    it[CNT, TIME] += 1
+    if touched < 0.0:  # never: epochs are >= 0; keeps the touching loop from being removed
+        return
+    _predict(rec, st, it, idx, val, n_col, out)
+    _set_current(st, it, idx, val)
 
 
 @numba.njit(cache=True)
-def _step(rec, hist, sc, col, ist, cur_idx, cur_val, idx, val, c, gamma, out):
-    """Validate one transition's inputs, then :func:`_advance`; returns a status code."""
-    code = _check(idx, val, c, rec.shape[0])
+def _step(rec, hist, st, it, idx, val, gamma):
+    """Validate one transition's inputs (cumulants in ``st[CUM]``), then :func:`_advance`.
+
+    Returns NEED_ROOM, changing nothing, if ``hist`` lacks room for two more epochs or the
+    state has more active features than ``it``/``st`` can hold.
+    """
+    n_col = hist.shape[1] - 1
+    if it[CNT, K] + 2 > hist.shape[0] or idx.shape[0] > it.shape[1]:
+        return NEED_ROOM
+    code = _check(idx, val, st[CUM, :n_col], rec.shape[0])
     if code != OK:
         return code
-    _advance(rec, hist, sc, col, ist, cur_idx, cur_val, idx, val, c, gamma, out)
+    _advance(rec, hist, st, it, idx, val, st[CUM, :n_col], gamma, st[OUT, :n_col])
     return OK
 
 
 @numba.njit(cache=True)
-def _start_checked(rec, hist, sc, col, ist, cur_idx, cur_val, idx, val, out):
-    code = _check(idx, val, col[A, :0], rec.shape[0])
+def _start_checked(rec, hist, st, it, idx, val):
+    n_col = hist.shape[1] - 1
+    if it[CNT, K] + 2 > hist.shape[0] or idx.shape[0] > it.shape[1]:
+        return NEED_ROOM
+    code = _check(idx, val, st[CUM, :0], rec.shape[0])
     if code != OK:
         return code
-    _start(rec, hist, sc, col, ist, cur_idx, cur_val, idx, val, out)
+    _start(rec, hist, st, it, idx, val, st[OUT, :n_col])
     return OK
 
 
 @numba.njit(cache=True)
-def _run(rec, hist, sc, col, ist, cur_idx, cur_val, flat_idx, offsets, flat_val, cs, gammas, out):
+def _run(rec, hist, st, it, flat_idx, offsets, flat_val, cs, gammas, out):
     """A whole stream (ragged rows ``offsets[t]:offsets[t+1]``), inputs already validated."""
     binary = flat_val.shape[0] == 0
     for t in range(offsets.shape[0] - 1):
@@ -228,21 +259,21 @@ def _run(rec, hist, sc, col, ist, cur_idx, cur_val, flat_idx, offsets, flat_val,
         hi = offsets[t + 1]
         idx = flat_idx[lo:hi]
         val = flat_val[:0] if binary else flat_val[lo:hi]
-        if ist[STARTED] == 0:
-            _start(rec, hist, sc, col, ist, cur_idx, cur_val, idx, val, out[t])
+        if it[CNT, STARTED] == 0:
+            _start(rec, hist, st, it, idx, val, out[t])
         else:
-            _advance(rec, hist, sc, col, ist, cur_idx, cur_val, idx, val, cs[t], gammas[t], out[t])
+            _advance(rec, hist, st, it, idx, val, cs[t], gammas[t], out[t])
 
 
 @numba.njit(cache=True)
 def _materialise(rec, hist, k_now, a_now, flush):
     """Dense theta (n, G) from a copy of the records, every row brought to epoch ``k_now``."""
     n = rec.shape[0]
-    n_col = rec.shape[1] - 2
+    n_col = a_now.shape[0]
     work = rec.copy()
     out = np.empty((n, n_col))
     for i in range(n):
-        _sync(work, hist, i, k_now, flush)
+        _sync(work, hist, i, k_now, n_col, flush)
         for g in range(n_col):
             out[i, g] = work[i, 2 + g] + work[i, 0] * a_now[g]
     return out

@@ -67,6 +67,7 @@ from agents.config import DIVERGENCE_FACTOR, FLUSH_BELOW, RENORM_BELOW
 __all__ = ["SharedTraceTD", "TrueOnlineTD", "check_params"]
 
 _EMPTY = np.empty(0, dtype=np.float64)
+_INT64 = np.dtype(np.int64)
 _ERRORS = {
     kn.BAD_INDEX: "indices must lie in [0, n_features={n}) (got an index outside)",
     kn.BAD_VALUE: "values must be finite",
@@ -145,24 +146,23 @@ class SharedTraceTD:
         self._n = int(n_features)
         self._g = int(n_outputs)
         self._per_active = bool(alpha_per_active)
-        self._rec = np.zeros((self._n, 2 + self._g))
+        self._rec = _records(self._n, 4 * -(-(2 + self._g) // 4))
         self._hist = np.zeros((64, 1 + self._g))
-        self._sc = np.zeros(kn.N_SC)
-        self._sc[kn.S] = 1.0
-        self._sc[kn.ALPHA] = self._alpha
-        self._sc[kn.LAM] = self._lam
-        self._sc[kn.PER_ACTIVE] = float(self._per_active)
-        self._sc[kn.RENORM] = RENORM_BELOW
-        self._sc[kn.FLUSH] = FLUSH_BELOW
-        self._sc[kn.DIVF] = DIVERGENCE_FACTOR
-        self._col = np.zeros((kn.N_COL, self._g))
-        self._ist = np.zeros(kn.N_IST + self._g, dtype=np.int64)
-        self._ist[kn.N_IST :] = -1
-        self._cur_idx = np.zeros(16, dtype=np.int64)
-        self._cur_val = _EMPTY
+        # st and it share a width: the scalars, the per-column values and the active features
+        width = max(kn.N_SC, kn.N_CNT + self._g, 32)
+        self._st = np.zeros((kn.N_ST_ROWS, width))
+        sc = self._st[kn.SC]
+        sc[kn.S] = 1.0
+        sc[kn.ALPHA] = self._alpha
+        sc[kn.LAM] = self._lam
+        sc[kn.PER_ACTIVE] = float(self._per_active)
+        sc[kn.RENORM] = RENORM_BELOW
+        sc[kn.FLUSH] = FLUSH_BELOW
+        sc[kn.DIVF] = DIVERGENCE_FACTOR
+        self._it = np.zeros((2, width), dtype=np.int64)
+        self._it[kn.CNT, kn.N_CNT : kn.N_CNT + self._g] = -1
         self._binary: bool | None = None
-        self._out = np.empty(self._g)
-        self._c = np.zeros(self._g)
+        self._started = False
 
     # -- properties -------------------------------------------------------------------------
     @property
@@ -193,47 +193,49 @@ class SharedTraceTD:
     @property
     def started(self) -> bool:
         """Whether a first state has been entered (by :meth:`start` or :meth:`run`)."""
-        return bool(self._ist[kn.STARTED])
+        return self._started
 
     @property
     def time(self) -> int:
         """Index of the current state in the learner's life (0 after the first start)."""
-        return int(self._ist[kn.TIME])
+        return int(self._it[kn.CNT, kn.TIME])
 
     @property
     def diverged(self) -> np.ndarray:
         """Per output: whether its prediction went non-finite or beyond the bound."""
-        return self._ist[kn.N_IST :] >= 0
+        return self._it[kn.CNT, kn.N_CNT : kn.N_CNT + self._g] >= 0
 
     @property
     def diverged_at(self) -> np.ndarray:
         """Per output: the state index at which it diverged, -1 if it has not."""
-        return self._ist[kn.N_IST :].copy()
+        return self._it[kn.CNT, kn.N_CNT : kn.N_CNT + self._g].copy()
 
     @property
     def weights(self) -> np.ndarray:
         """Dense float64 copy of theta, shape (n_features, n_outputs); O(n) to build."""
         return kn._materialise(
-            self._rec, self._hist, self._ist[kn.K], self._col[kn.A].copy(), self._sc[kn.FLUSH]
+            self._rec,
+            self._hist,
+            self._it[kn.CNT, kn.K],
+            self._st[kn.A, : self._g].copy(),
+            self._st[kn.SC, kn.FLUSH],
         )
 
     # -- capacity and input checks ----------------------------------------------------------
     def _reserve(self, n_epochs: int, max_active: int) -> None:
-        need = int(self._ist[kn.K]) + n_epochs
+        need = int(self._it[kn.CNT, kn.K]) + n_epochs
         if need > self._hist.shape[0]:
             grown = np.zeros((max(need, 2 * self._hist.shape[0]), 1 + self._g))
             grown[: self._hist.shape[0]] = self._hist
             self._hist = grown
-        if max_active > self._cur_idx.shape[0]:
-            size = max(max_active, 2 * self._cur_idx.shape[0])
-            cur = np.zeros(size, dtype=np.int64)
-            cur[: self._cur_idx.shape[0]] = self._cur_idx
-            self._cur_idx = cur
-        if not self._binary and max_active > self._cur_val.shape[0]:
-            size = max(max_active, self._cur_idx.shape[0])
-            cur_val = np.zeros(size)
-            cur_val[: self._cur_val.shape[0]] = self._cur_val
-            self._cur_val = cur_val
+        width = self._st.shape[1]
+        if max_active > width:
+            size = max(max_active, 2 * width)
+            it = np.zeros((2, size), dtype=np.int64)
+            it[:, :width] = self._it
+            st = np.zeros((kn.N_ST_ROWS, size))
+            st[:, :width] = self._st
+            self._it, self._st = it, st
 
     def _kind(self, binary: bool) -> None:
         if self._binary is None:
@@ -273,13 +275,13 @@ class SharedTraceTD:
             The predictions for the state, shape (n_outputs,).
         """
         idx, val = self._features(indices, values)
-        self._reserve(2, idx.shape[0])
-        code = kn._start_checked(
-            self._rec, self._hist, self._sc, self._col, self._ist,
-            self._cur_idx, self._cur_val, idx, val, self._out,
-        )  # fmt: skip
+        code = kn._start_checked(self._rec, self._hist, self._st, self._it, idx, val)
+        if code == kn.NEED_ROOM:
+            self._reserve(2, idx.shape[0])
+            code = kn._start_checked(self._rec, self._hist, self._st, self._it, idx, val)
         self._raise(code)
-        return self._out.copy()
+        self._started = True
+        return self._st[kn.OUT, : self._g].copy()
 
     def step(
         self, cumulants: object, gamma: float, indices: IndicesLike, values: object = None
@@ -296,18 +298,32 @@ class SharedTraceTD:
             The next state's predictions under the updated weights, shape (n_outputs,);
             NaN for outputs that have diverged (see :attr:`diverged`).
         """
-        if not self._ist[kn.STARTED]:
+        self._st[kn.CUM, : self._g] = cumulants
+        self._learn(gamma, indices, values)
+        return self._st[kn.OUT, : self._g].copy()
+
+    def _learn(self, gamma: float, indices: object, values: object) -> None:
+        """:meth:`step` with the cumulants already in ``st[CUM]``."""
+        if not self._started:
             raise ValueError("step() before start(): call start(indices) for the first state")
-        gamma = _check_unit("gamma", gamma)
-        idx, val = self._features(indices, values)
-        self._c[:] = cumulants
-        self._reserve(2, idx.shape[0])
-        code = kn._step(
-            self._rec, self._hist, self._sc, self._col, self._ist,
-            self._cur_idx, self._cur_val, idx, val, self._c, gamma, self._out,
-        )  # fmt: skip
-        self._raise(code)
-        return self._out.copy()
+        if type(gamma) is not float or not 0.0 <= gamma <= 1.0:
+            gamma = _check_unit("gamma", gamma)
+        if (
+            values is None
+            and self._binary
+            and type(indices) is np.ndarray
+            and indices.dtype is _INT64
+            and indices.ndim == 1
+        ):
+            idx, val = indices, _EMPTY
+        else:
+            idx, val = self._features(indices, values)
+        code = kn._step(self._rec, self._hist, self._st, self._it, idx, val, gamma)
+        if code == kn.NEED_ROOM:
+            self._reserve(2, idx.shape[0])
+            code = kn._step(self._rec, self._hist, self._st, self._it, idx, val, gamma)
+        if code:
+            self._raise(code)
 
     def run(
         self,
@@ -363,11 +379,17 @@ class SharedTraceTD:
         if n_steps == 0:
             return out
         self._reserve(n_steps + 2, int(np.diff(offsets).max()))
-        kn._run(
-            self._rec, self._hist, self._sc, self._col, self._ist,
-            self._cur_idx, self._cur_val, flat, offsets, flat_val, cs, gammas, out,
-        )  # fmt: skip
+        self._started = True
+        kn._run(self._rec, self._hist, self._st, self._it, flat, offsets, flat_val, cs, gammas, out)
         return out
+
+
+def _records(n: int, width: int) -> np.ndarray:
+    """Zeroed (n, width) float64 feature records starting on a 64-byte (cache line) boundary."""
+    nbytes = n * width * 8
+    buf = np.zeros(nbytes + 64, dtype=np.uint8)
+    offset = -buf.ctypes.data % 64
+    return buf[offset : offset + nbytes].view(np.float64).reshape(n, width)
 
 
 def _stream_indices(indices: object) -> tuple[np.ndarray, np.ndarray, tuple[int, ...]]:
@@ -460,7 +482,10 @@ class TrueOnlineTD:
         Returns:
             The next state's prediction under the updated weights (NaN once diverged).
         """
-        return float(self._core.step(cumulant, gamma, indices, values)[0])
+        core = self._core
+        core._st[kn.CUM, 0] = cumulant
+        core._learn(gamma, indices, values)
+        return float(core._st[kn.OUT, 0])
 
     def run(
         self,
