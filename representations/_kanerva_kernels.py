@@ -1,27 +1,30 @@
 """Numba kernels of Kanerva and selective Kanerva coding.
 
 Prototypes are stored as float32 in a (d, K) structure-of-arrays layout and streamed once per
-observation in blocks of ``BLOCK``. A squared distance is accumulated in float64 over the
-dimensions in order 0, 1, ..., d-1 (``acc = 0; acc += (float64(p_j) - u_j) ** 2``), so any
-reference that sums the same float32 values in the same order ranks identically.
+observation in blocks. A squared distance is accumulated over the dimensions in order
+0, 1, ..., d-1 (``acc = 0; acc += (p_j - u_j) ** 2``) in the floating type of the scratch
+buffers: float64 (``p_j`` converted exactly) or float32 (``u`` rounded to float32 first). A
+reference that does the same operations in the same order ranks identically.
 
 Selection of the ``c`` nearest (ties broken by the lower prototype index) is exact and
 allocation-free:
 
 1. A threshold is estimated from the first ``S`` prototypes (uniform random, so a fair sample):
-   the ``r``-th smallest sample distance, ``r`` a few standard deviations above the expected
-   number of sample prototypes among the ``c`` nearest.
+   a value at or a little above the ``r``-th smallest sample distance (a few bisection steps),
+   ``r`` a few standard deviations above the expected number of sample prototypes among the
+   ``c`` nearest.
 2. One fused pass collects every prototype with distance <= threshold as a candidate.
-3. If at least ``c`` and at most ``cap`` prototypes qualified, quickselect on the candidates
-   finds the ``c``-th distance; otherwise (rare) an exact pass over all ``K`` distances does.
-   Either way the result is identical; only the speed differs.
+3. If at least ``c`` and at most ``cap`` prototypes qualified, the ``c``-th candidate distance
+   is found exactly (bisection to a narrow bracket, then quickselect inside it); otherwise
+   (rare) an exact quickselect over all ``K`` distances is used. Either way the result is
+   identical; only the speed differs. Ties at the ``c``-th distance go to the lower indices.
 
 Scratch layouts (allocated once by the coder):
 
 - ``fparams`` float64 (2, d): rows ``low`` and ``1 / (high - low)``.
-- ``fbuf`` float64: ``[u (d) | block (n_block) | sample (S) | work (max(S, cap)) | cand (cap) |
-  dist (c) | tmp (c)]``; ``ibuf`` int64: ``[cand_index (cap) | tmp (c)]``;
-  ``full`` float64 (K,) for the exact path.
+- ``fbuf`` float64 or float32: ``[u (d) | block (n_block) | sample (S) | work (max(S, cap)) |
+  cand (cap) | dist (c) | tmp (c)]``; ``ibuf`` int64: ``[cand_index (cap) | tmp (c)]``;
+  ``full`` (K,) of the ``fbuf`` type, for the exact path.
 """
 
 from __future__ import annotations
@@ -43,6 +46,8 @@ __all__ = [
 ]
 
 _INSERTION_RUN = 16
+_BISECTIONS = 10
+_BISECTIONS_EXACT = 16
 
 
 @njit(cache=True, fastmath=FASTMATH)
@@ -57,52 +62,95 @@ def _scale_unit(x, fparams, u):  # pragma: no cover - compiled
 
 @njit(cache=True, fastmath=FASTMATH)
 def _sqdist_block(protos, u, start, stop, out):  # pragma: no cover - compiled
-    """``out[i - start]`` = squared distance from ``u`` to prototype ``i`` in [start, stop)."""
+    """``out[i - start]`` = squared distance from ``u`` to prototype ``i`` in [start, stop).
+
+    The arithmetic type is that of ``u`` and ``out`` (float64, or float32 for speed); the
+    dimensions are summed in order, four per pass over the block to save loads and stores.
+    """
     n = stop - start
+    d = u.shape[0]
     for i in range(n):
         out[i] = 0.0
-    for j in range(u.shape[0]):
-        uj = u[j]
-        row = protos[j, start:stop]
+    j = 0
+    while j + 4 <= d:
+        u0, u1, u2, u3 = u[j], u[j + 1], u[j + 2], u[j + 3]
+        r0 = protos[j, start:stop]
+        r1 = protos[j + 1, start:stop]
+        r2 = protos[j + 2, start:stop]
+        r3 = protos[j + 3, start:stop]
         for i in range(n):
-            diff = np.float64(row[i]) - uj
-            out[i] += diff * diff
+            acc = out[i]
+            a = r0[i] - u0
+            acc += a * a
+            a = r1[i] - u1
+            acc += a * a
+            a = r2[i] - u2
+            acc += a * a
+            a = r3[i] - u3
+            acc += a * a
+            out[i] = acc
+        j += 4
+    while j < d:
+        uj = u[j]
+        r0 = protos[j, start:stop]
+        for i in range(n):
+            a = r0[i] - uj
+            out[i] += a * a
+        j += 1
 
 
 @njit(cache=True)
 def _quickselect(a, n, k):  # pragma: no cover - compiled
     """Return the k-th smallest (0-based) of ``a[:n]``, reordering ``a[:n]`` in place.
 
-    Hoare's FIND (Wirth's formulation) with a median-of-three pivot value: the scans stop at
-    elements equal to the pivot, so they never leave ``[lo, hi]``.
+    Quickselect with a median-of-three pivot and a branchless Lomuto partition (random
+    distances would mispredict about every other branch of a classic partition). Ranges of
+    at most 16 are insertion-sorted; after too many rounds (many equal values) the remaining
+    range is sorted, which bounds the worst case by O(n log n).
     """
     lo = 0
     hi = n - 1
-    while lo < hi:
+    rounds = 0
+    limit = 8
+    size = n
+    while size > 0:
+        limit += 2
+        size >>= 1
+    while hi - lo >= _INSERTION_RUN:
+        rounds += 1
+        if rounds > limit:
+            a[lo : hi + 1].sort()
+            return a[k]
         mid = (lo + hi) // 2
-        p, q, r = a[lo], a[mid], a[hi]
-        if p > q:
-            p, q = q, p
-        if q > r:
-            q = r
-            if p > q:
-                q = p
-        pivot = q
-        i = lo
-        j = hi
-        while i <= j:
-            while a[i] < pivot:
-                i += 1
-            while pivot < a[j]:
-                j -= 1
-            if i <= j:
-                a[i], a[j] = a[j], a[i]
-                i += 1
-                j -= 1
-        if j < k:
-            lo = i
-        if k < i:
-            hi = j
+        if a[mid] < a[lo]:
+            a[mid], a[lo] = a[lo], a[mid]
+        if a[hi] < a[lo]:
+            a[hi], a[lo] = a[lo], a[hi]
+        if a[hi] < a[mid]:
+            a[hi], a[mid] = a[mid], a[hi]
+        a[mid], a[hi] = a[hi], a[mid]
+        pivot = a[hi]
+        m = lo
+        for i in range(lo, hi):
+            t = a[i]
+            a[i] = a[m]
+            a[m] = t
+            m += t < pivot
+        a[hi] = a[m]
+        a[m] = pivot
+        if k == m:
+            return pivot
+        if k < m:
+            hi = m - 1
+        else:
+            lo = m + 1
+    for i in range(lo + 1, hi + 1):
+        key = a[i]
+        j = i - 1
+        while j >= lo and a[j] > key:
+            a[j + 1] = a[j]
+            j -= 1
+        a[j + 1] = key
     return a[k]
 
 
@@ -200,6 +248,69 @@ def _kanerva_batch(X, fparams, protos, r2, fbuf, row):  # pragma: no cover - com
 
 
 @njit(cache=True, fastmath=FASTMATH)
+def _count_le(a, n, t):  # pragma: no cover - compiled
+    count = 0
+    for i in range(n):
+        count += a[i] <= t
+    return count
+
+
+@njit(cache=True, fastmath=FASTMATH)
+def _bracket(a, n, rank, steps):  # pragma: no cover - compiled
+    """Values ``lo < hi`` with ``count(a[:n] <= lo) = below < rank <= count(a[:n] <= hi)``.
+
+    Bisection on the value with vectorised counting (no data-dependent branches, unlike a
+    partition). ``a`` must be non-negative; returns ``(lo, hi, below)``.
+    """
+    hi = a[0]
+    for i in range(n):
+        hi = max(hi, a[i])
+    lo = a.dtype.type(-1.0)
+    below = 0
+    for _ in range(steps):
+        # Compare in the array's own type so the counting loop vectorises without conversions.
+        mid = a.dtype.type(0.5 * (lo + hi))
+        if mid <= lo or mid >= hi:
+            break
+        count = _count_le(a, n, mid)
+        if count >= rank:
+            hi = mid
+        else:
+            lo = mid
+            below = count
+    return lo, hi, below
+
+
+@njit(cache=True, fastmath=FASTMATH)
+def _kth_smallest(a, n, rank, work):  # pragma: no cover - compiled
+    """The rank-th smallest (1-based) of the non-negative ``a[:n]``; ``work`` is scratch (n)."""
+    lo, hi, below = _bracket(a, n, rank, _BISECTIONS_EXACT)
+    m = 0
+    for i in range(n):
+        v = a[i]
+        work[m] = v
+        m += (v > lo) & (v <= hi)
+    return _quickselect(work, m, rank - below - 1)
+
+
+@njit(cache=True, fastmath=FASTMATH)
+def _collect(dist, n, first, thr, cand, cand_ix, m):  # pragma: no cover - compiled
+    """Append ``dist[i] <= thr`` (index ``first + i``) to the candidates from position m.
+
+    Branchless: every entry is written and the position advances only for a hit. Returns the
+    new count, or -1 when the buffers might not hold all ``n`` (the caller then falls back).
+    """
+    if m < 0 or m + n > cand.shape[0]:
+        return -1
+    for i in range(n):
+        v = dist[i]
+        cand[m] = v
+        cand_ix[m] = first + i
+        m += v <= thr
+    return m
+
+
+@njit(cache=True, fastmath=FASTMATH)
 def _emit(dist, index, m, c, kth, out_idx, out_d):  # pragma: no cover - compiled
     """Copy the c entries with (dist, index) <= (kth, largest tied index) into the outputs.
 
@@ -212,13 +323,15 @@ def _emit(dist, index, m, c, kth, out_idx, out_d):  # pragma: no cover - compile
     ties = c - below
     k = 0
     for i in range(m):
+        if k == c:
+            break
         di = dist[i]
-        if di < kth or (di == kth and ties > 0):
-            if di == kth:
-                ties -= 1
-            out_idx[k] = i if index is None else index[i]
-            out_d[k] = di
-            k += 1
+        tie = (di == kth) & (ties > 0)
+        ties -= tie
+        # Branchless: written every time, kept (k advances) only for a selected entry.
+        out_idx[k] = i if index is None else index[i]
+        out_d[k] = di
+        k += (di < kth) | tie
 
 
 @njit(cache=True, fastmath=FASTMATH)
@@ -252,31 +365,14 @@ def _skc_encode(
     done = False
     if n_sample < K:
         _sqdist_block(protos, u, 0, n_sample, sample)
-        work[:n_sample] = sample
-        thr = _quickselect(work, n_sample, rank - 1)
-        m = 0
-        for i in range(n_sample):
-            if sample[i] <= thr:
-                cand[m] = sample[i]
-                cand_ix[m] = i
-                m += 1
-        overflow = False
+        thr = _bracket(sample, n_sample, rank, _BISECTIONS)[1]
+        m = _collect(sample, n_sample, 0, thr, cand, cand_ix, 0)
         for start in range(n_sample, K, n_block):
             stop = min(start + n_block, K)
             _sqdist_block(protos, u, start, stop, block)
-            for i in range(stop - start):
-                if block[i] <= thr:
-                    if m == cap:
-                        overflow = True
-                        break
-                    cand[m] = block[i]
-                    cand_ix[m] = start + i
-                    m += 1
-            if overflow:
-                break
-        if not overflow and m >= c:
-            work[:m] = cand[:m]
-            kth = _quickselect(work, m, c - 1)
+            m = _collect(block, stop - start, start, thr, cand, cand_ix, m)
+        if m >= c:
+            kth = _kth_smallest(cand, m, c, work)
             _emit(cand, cand_ix, m, c, kth, out, dist)
             done = True
         else:

@@ -24,10 +24,10 @@ BLOCK = 512
 SAMPLE_MIN = 512
 """Fewest prototypes in the selective Kanerva threshold sample."""
 
-SAMPLE_HITS = 32
+SAMPLE_HITS = 16
 """Expected number of the c nearest prototypes inside the threshold sample."""
 
-SAMPLE_SIGMAS = 4.0
+SAMPLE_SIGMAS = 3.0
 """Safety margin of the threshold, in binomial standard deviations of the sample count."""
 
 TABLE_LOAD = 2

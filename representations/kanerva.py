@@ -22,6 +22,8 @@ from .config import BLOCK, SAMPLE_HITS, SAMPLE_MIN, SAMPLE_SIGMAS
 
 __all__ = ["KanervaCoder", "SelectiveKanervaCoder"]
 
+_PRECISIONS = {"float64": np.float64, "float32": np.float32}
+
 
 def _rng(seed: object) -> np.random.Generator:
     if isinstance(seed, np.random.Generator):
@@ -144,6 +146,7 @@ class SelectiveKanervaCoder(_PrototypeCoder):
         eta: float,
         seed: int | np.random.Generator,
         real_valued: bool = False,
+        precision: str = "float32",
     ) -> None:
         """Draw the prototypes and the scratch buffers of the selection.
 
@@ -154,6 +157,9 @@ class SelectiveKanervaCoder(_PrototypeCoder):
             eta: Active fraction, in (0, 1); ``c = floor(K * eta)`` must be >= 1.
             seed: Seed (int) or numpy Generator for the prototypes.
             real_valued: Return ``(indices, values)`` ranked by distance instead of a set.
+            precision: Distance arithmetic, ``"float64"`` (float32 prototypes converted
+                exactly) or ``"float32"`` (about twice as fast; rankings can differ from
+                float64 only between prototypes whose distances agree to ~1e-6 relative).
         """
         K = check_int("n_prototypes", n_prototypes)
         if not isinstance(eta, numbers.Real) or not (0.0 < float(eta) < 1.0):
@@ -163,7 +169,11 @@ class SelectiveKanervaCoder(_PrototypeCoder):
             raise ValueError(
                 f"eta * n_prototypes must be >= 1 (c = floor(K * eta) = 0 for K={K}, eta={eta})"
             )
+        if precision not in _PRECISIONS:
+            raise ValueError(f"precision must be one of {tuple(_PRECISIONS)}, got {precision!r}")
         super().__init__(low, high, K, seed)
+        self.precision = precision
+        dtype = _PRECISIONS[precision]
         self.eta = float(eta)
         self.real_valued = bool(real_valued)
         self.c = self.n_active = c
@@ -172,12 +182,10 @@ class SelectiveKanervaCoder(_PrototypeCoder):
         self._sizes(K, c)
         d = self.low.size
         n_work = max(self._n_sample, self._cap)
-        self._fbuf = np.empty(
-            d + BLOCK + self._n_sample + n_work + self._cap + 2 * c, dtype=np.float64
-        )
+        self._fbuf = np.empty(d + BLOCK + self._n_sample + n_work + self._cap + 2 * c, dtype=dtype)
         self._ibuf = np.empty(self._cap + c, dtype=np.int64)
         # Touched only by the exact fallback pass: untouched pages of np.empty cost no memory.
-        self._full = np.empty(K, dtype=np.float64)
+        self._full = np.empty(K, dtype=dtype)
         self.fallbacks = 0
 
     def _sizes(self, K: int, c: int) -> None:
@@ -190,7 +198,8 @@ class SelectiveKanervaCoder(_PrototypeCoder):
         rank = min(n_sample, math.ceil(hits + SAMPLE_SIGMAS * math.sqrt(hits)) + 1)
         self._n_sample = n_sample
         self._rank = rank
-        self._cap = min(K, 2 * math.ceil(K * rank / n_sample) + 64)
+        # Twice the expected candidates, plus room for one whole block or the sample.
+        self._cap = 2 * math.ceil(K * rank / n_sample) + 64 + max(BLOCK, n_sample)
 
     def _run(self, x: np.ndarray, out: np.ndarray) -> None:
         status = _skc_encode(
@@ -260,7 +269,7 @@ class SelectiveKanervaCoder(_PrototypeCoder):
     def __repr__(self) -> str:
         return (
             f"SelectiveKanervaCoder(d={self.low.size}, K={self.n_features}, eta={self.eta}, "
-            f"c={self.c}, real_valued={self.real_valued})"
+            f"c={self.c}, real_valued={self.real_valued}, precision={self.precision!r})"
         )
 
 
