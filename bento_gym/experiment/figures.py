@@ -175,7 +175,7 @@ def _trace_figure(results: pd.DataFrame, out: Path, path: Path) -> None:
     axes = np.atleast_1d(fig.subplots(len(chosen), 1, squeeze=False)[:, 0])
     for ax, (rep, run) in zip(axes, chosen, strict=True):
         trace = pd.read_parquet(out / "traces" / f"{run['run_id']}.parquet")
-        plot_predictions(trace, ax=ax)
+        plot_predictions(trace, ax=ax, seconds=None)
         ax.set_title(
             f"{_NAMES[rep]} {dims}D, {int(run['n_features'])} features "
             f"(stream {int(run['stream'])}): MAE {run['mae']:.4f}"

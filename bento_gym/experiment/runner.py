@@ -40,7 +40,7 @@ __all__ = ["BACKENDS", "read_results", "run_experiment", "write_parquet_atomic"]
 
 BACKENDS: tuple[str, ...] = ("local", "dask")
 
-_INT_COLUMNS = ("tiles", "tilings", "memory", "prototypes")
+_INT_COLUMNS = ("tiles", "tilings", "memory", "prototypes", "diverged_at")
 _FLOAT_COLUMNS = ("eta", "radius")
 
 
@@ -90,6 +90,25 @@ def _check_fingerprint(out: Path, config: ExperimentConfig) -> None:
     tmp = path.with_name(f".{path.name}.tmp")
     tmp.write_text(json.dumps(fingerprint, indent=2) + "\n")
     os.replace(tmp, path)
+
+
+def _check_stream_lengths(config: ExperimentConfig, streams: dict[int, Path]) -> None:
+    """Every stream must have complete realised returns in its scored window."""
+    import math
+
+    import pyarrow.parquet as pq
+
+    from agents import complete_returns
+
+    fraction = config.run.eval_fraction
+    for seed, path in streams.items():
+        n = pq.read_metadata(path).num_rows
+        if not complete_returns(config.gvf.gamma, n)[n - math.ceil(fraction * n) :].any():
+            raise ValueError(
+                f"[streams].trials: {config.streams.trials} trials give {n} steps (stream "
+                f"{seed}), too few for a complete return in the last {fraction:g} at gamma "
+                f"{config.gvf.gamma:g}; use more trials"
+            )
 
 
 def _run_local(
@@ -206,6 +225,7 @@ def run_experiment(
         seeds, config.streams.trials, Path(streams_dir or out / "streams"), jobs=jobs
     )
     streams = dict(zip(seeds, (Path(p) for p in paths), strict=True))
+    _check_stream_lengths(config, streams)
     pending = [s for s in specs if not (out / "runs" / f"{s.run_id}.parquet").exists()]
     pending.sort(key=lambda s: -s.cost)
     bar = tqdm(

@@ -9,33 +9,38 @@ How a run is measured:
 * Learning: the whole stream is encoded with the coder's batch form and learned with the
   learner's compiled ``run`` (identical to stepping, see :mod:`agents`). The MAE between the
   predictions and the realised return ``G_t = C_{t+1} + gamma C_{t+2} + ...`` is taken over
-  the last ``eval_fraction`` of the stream (the paper's metric), raw and divided by the
-  cumulant's range over the stream.
+  the last ``eval_fraction`` of the stream (the paper's metric; returns still incomplete at
+  the stream's end are not scored, see :mod:`agents.returns`), raw and divided by the range
+  of the realised return over the stream (``mae_normalised``: a fraction of the range of
+  what is predicted). A learner that diverges is flagged (``diverged``,
+  ``diverged_at``) and its MAE is ``inf``; it does not stop the sweep.
 * Time per step: a second, fresh learner is driven online, as on the arm: for each of the
   first ``timing_warmup + timing_steps`` steps, encode one observation, then one learner
-  ``step``, each timed with :func:`time.perf_counter_ns`; the warm-up steps are dropped and
+  ``step``, each timed with :func:`time.perf_counter_ns` (encoding into a preallocated
+  buffer where the coder offers ``encode_into``, as a real-time loop would); the warm-up
+  steps are dropped and
   the median and 99th percentile of encode, learn and their sum are reported in microseconds.
-* Coders get their bounds from the Sorting env's observation space (physical limits of the
-  servos), never from the stream's own min/max, so learning is honestly online.
+* Coders get their bounds from the Sorting env's observation space
+  (:func:`bento_gym.signals.signal_bounds`, the servos' physical limits), never from the
+  stream's own min/max, so learning is honestly online.
 """
 
 from __future__ import annotations
 
 import time
-from functools import cache
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
-from agents import TrueOnlineTD, mae_last_fraction, realised_return
+from agents import TrueOnlineTD, mae_last_fraction, prediction_log, realised_return, signal_range
 from bento_gym.experiment.grid import RunSpec
-from bento_gym.signals import SENSOR_SUBSETS
+from bento_gym.signals import SENSOR_SUBSETS, signal_bounds
 from bento_gym.streams import read_stream
 from representations import KanervaCoder, SelectiveKanervaCoder, TileCoder
 
-__all__ = ["TIMING_COLUMNS", "run_task", "sensor_bounds"]
+__all__ = ["TIMING_COLUMNS", "run_task"]
 
 TIMING_COLUMNS: tuple[str, ...] = (
     "encode_median_us",
@@ -50,28 +55,6 @@ TIMING_COLUMNS: tuple[str, ...] = (
 
 _STREAM_CACHE: dict[str, pd.DataFrame] = {}
 _STREAM_CACHE_SIZE = 8
-
-
-@cache
-def sensor_bounds(sensors: str) -> tuple[np.ndarray, np.ndarray]:
-    """Low and high bounds of a sensor subset: the Sorting env's observation space.
-
-    Args:
-        sensors: A key of :data:`bento_gym.SENSOR_SUBSETS`.
-
-    Returns:
-        ``(low, high)`` as float64 arrays, one entry per observed signal.
-    """
-    import gymnasium as gym
-
-    import bento_gym  # noqa: F401  (registers the environments)
-
-    env = gym.make("BentoArm/Sorting-v0", sensors=sensors)
-    try:
-        space = env.observation_space
-        return np.asarray(space.low, np.float64), np.asarray(space.high, np.float64)
-    finally:
-        env.close()
 
 
 def _load_stream(stream: pd.DataFrame | str | Path) -> pd.DataFrame:
@@ -120,6 +103,15 @@ def _mean_active(spec: RunSpec, indices: Any) -> float:
     return float(np.shape(indices)[1])
 
 
+def _online_encoder(spec: RunSpec, coder: Any) -> Any:
+    """``x -> (indices, values)`` as a real-time loop would call it (no allocation if possible)."""
+    if spec.representation == "kanerva":
+        return lambda x: (coder.encode(x), None)
+    out = np.empty(coder.n_active, np.int64)
+    values = coder.values if spec.representation == "skc_real" else None
+    return lambda x: (coder.encode_into(x, out), values)
+
+
 def _time_online(
     spec: RunSpec, coder: Any, x: np.ndarray, cumulants: np.ndarray
 ) -> dict[str, float]:
@@ -128,17 +120,16 @@ def _time_online(
     n = min(len(x), opts.timing_warmup + opts.timing_steps + 1)
     warmup = min(opts.timing_warmup, max(n - 2, 0))
     learner = _make_learner(spec, coder.n_features)
+    encode = _online_encoder(spec, coder)
     gamma = spec.gvf.gamma
     clock = time.perf_counter_ns
     encode_ns = np.zeros(n, np.int64)
     learn_ns = np.zeros(n, np.int64)
-    indices, values = _features(spec, coder.encode(x[0]))
-    learner.start(indices, values)
+    learner.start(*encode(x[0]))
     for t in range(1, n):
         t0 = clock()
-        encoded = coder.encode(x[t])
+        indices, values = encode(x[t])
         t1 = clock()
-        indices, values = _features(spec, encoded)
         learner.step(cumulants[t], gamma, indices, values)
         learn_ns[t] = clock() - t1
         encode_ns[t] = t1 - t0
@@ -150,8 +141,8 @@ def _time_online(
         ("step", encode_ns[keep] + learn_ns[keep]),
     ):
         us = ns.astype(np.float64) / 1e3
-        out[f"{name}_median_us"] = float(np.median(us)) if us.size else float("nan")
-        out[f"{name}_p99_us"] = float(np.percentile(us, 99)) if us.size else float("nan")
+        out[f"{name}_median_us"] = float(np.median(us))
+        out[f"{name}_p99_us"] = float(np.percentile(us, 99))
     return out
 
 
@@ -172,21 +163,17 @@ def run_task(spec: RunSpec, stream: pd.DataFrame | str | Path) -> dict[str, Any]
     df = _load_stream(stream)
     x = np.ascontiguousarray(df[list(SENSOR_SUBSETS[spec.sensors])].to_numpy(np.float64))
     cumulants = np.ascontiguousarray(df[spec.gvf.cumulant].to_numpy(np.float64))
-    low, high = sensor_bounds(spec.sensors)
+    low, high = signal_bounds(SENSOR_SUBSETS[spec.sensors])
     coder = _make_coder(spec, low, high)
 
     indices, values = _features(spec, coder.encode_batch(x))
     learner = _make_learner(spec, coder.n_features)
-    predictions = learner.run(indices, cumulants, spec.gvf.gamma, values=values)
-    returns = realised_return(cumulants, spec.gvf.gamma)
-    diverged = bool(learner.diverged)
-    if diverged:
-        mae = mae_norm = float("inf")
-    else:
-        fraction = spec.options.eval_fraction
-        mae = float(mae_last_fraction(predictions, returns, fraction))
-        span = float(cumulants.max() - cumulants.min())
-        mae_norm = mae / span if span > 0 else float("inf")
+    gamma = spec.gvf.gamma
+    predictions = learner.run(indices, cumulants, gamma, values=values)
+    returns = realised_return(cumulants, gamma)
+    fraction = spec.options.eval_fraction
+    mae = mae_last_fraction(predictions, returns, fraction)
+    span = signal_range(returns[np.isfinite(returns)])
     timing = _time_online(spec, coder, x, cumulants)
 
     row = spec.fields() | {
@@ -194,17 +181,11 @@ def run_task(spec: RunSpec, stream: pd.DataFrame | str | Path) -> dict[str, Any]
         "active_features": _mean_active(spec, indices),
         "n_steps": len(df),
         "mae": mae,
-        "mae_normalised": mae_norm,
-        "diverged": diverged,
+        "mae_normalised": mae / span,
+        "diverged": learner.diverged,
+        "diverged_at": learner.diverged_at,
     }
-    log = pd.DataFrame(
-        {
-            "time": df["time"].to_numpy(np.float64),
-            "cumulant": cumulants,
-            "prediction": predictions,
-            "realised_return": returns,
-        }
-    )
+    log = prediction_log(predictions, cumulants, returns, time=df["time"].to_numpy(np.float64))
     complete = log[np.isfinite(log["realised_return"])]
     end = complete["time"].iloc[-1] if len(complete) else log["time"].iloc[-1]
     trace = complete[complete["time"] >= end - spec.options.trace_seconds].reset_index(drop=True)
