@@ -9,19 +9,21 @@ from __future__ import annotations
 
 __all__ = ["DIVERGENCE_FACTOR", "FLUSH_BELOW", "RENORM_BELOW"]
 
-RENORM_BELOW: float = 1e-6
+RENORM_BELOW: float = 1e-4
 """A new trace epoch starts when the global trace scale ``s`` drops below this.
 
 Entries added at scale ``s`` are stored as ``value / s``, so this bounds the stored
 magnitudes (and the cancellation in ``theta_tilde + e_tilde * A``) to ``1 / RENORM_BELOW``
-times the true ones: about 1e-10 absolute error at the paper's settings, far inside 1e-9.
+times the true ones. Measured against the dense algorithm over 10^5 steps at the paper's
+settings, the largest prediction error is about 2e-12 (3e-10 at 1e-6, 4e-13 at 1e-3); an
+epoch ends every ~80 steps there.
 """
 
-FLUSH_BELOW: float = 1e-18
+FLUSH_BELOW: float = 1e-16
 """A trace entry is set to zero once it has decayed by this factor across epoch boundaries.
 
-Its remaining influence on theta is below one rounding of the dense algorithm's own update.
-With ``RENORM_BELOW = 1e-6`` an entry catches up over at most four epochs (bounded work).
+Its remaining influence on theta is about one rounding of the dense algorithm's own update.
+With ``RENORM_BELOW = 1e-4`` an entry catches up over at most five epochs (bounded work).
 """
 
 DIVERGENCE_FACTOR: float = 1e6

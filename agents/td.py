@@ -26,16 +26,16 @@ feature. Instead the trace is ``e = s * e_tilde`` with one global scale ``s`` an
 active features' entries are touched.
 
 Entries added at a small ``s`` are stored as ``value / s``, which would cancel
-catastrophically; so when ``s`` falls below :data:`agents.config.RENORM_BELOW` (1e-6) an
+catastrophically; so when ``s`` falls below :data:`agents.config.RENORM_BELOW` (1e-4) an
 *epoch* ends: its final ``(s_k, A_k)`` is appended to a history and ``s = 1, A = 0`` again,
 in O(1). Every feature records the epoch it was last brought up to date in; when it is next
 touched it is carried through the epochs since (``theta_tilde += e_tilde * A_k``,
-``e_tilde *= s_k``). Each epoch shrinks its trace by at least 1e-6, and once an entry has
-decayed by :data:`agents.config.FLUSH_BELOW` (1e-18) across epoch boundaries it is set to 0
-(its remaining effect is below one rounding of the dense algorithm), so catching up takes
-at most four epochs: the worst-case cost of a step is O(active features x outputs),
+``e_tilde *= s_k``). Each epoch shrinks its trace by at least 1e-4, and once an entry has
+decayed by :data:`agents.config.FLUSH_BELOW` (1e-16) across epoch boundaries it is set to 0
+(its remaining effect is about one rounding of the dense algorithm), so catching up takes
+at most five epochs: the worst-case cost of a step is O(active features x outputs),
 independent of ``n_features``. Memory is the ``n_features`` records plus 8 * (1 + outputs)
-bytes per epoch (about one epoch per 120 steps at gamma = 0.9, lambda = 0.99; one per step
+bytes per epoch (about one epoch per 80 steps at gamma = 0.9, lambda = 0.99; one per step
 if gamma * lambda = 0). :attr:`SharedTraceTD.weights` materialises theta in O(n).
 
 Semantics: ``start(indices)`` enters the first state (and clears the trace: a new episode);

@@ -23,19 +23,22 @@ def dense_features(n, indices, values=None):
     return phi
 
 
-def true_online_td(phis, cumulants, gammas, alphas, lam):
-    """Dense true online TD(lambda) over states phis[0..T-1].
+def true_online_td(phis, cumulants, gammas, alphas, lam, theta0=None, keep_weights=True):
+    """Dense true online TD(lambda) over one episode, states phis[0..T-1].
 
     cumulants[t] / gammas[t] belong to entering state t; alphas[t] is the step size used for
-    the update of state t. Returns (predictions (T,), weights after each state (T, n)).
+    the update of state t; theta0 the initial weights (zeros). ``phis`` needs only ``shape``
+    and ``phis[t]``. Returns (predictions (T,), weights after each state (T, n)), or the final
+    weights (n,) alone if not ``keep_weights``.
     """
     n_steps, n = phis.shape
-    theta = np.zeros(n)
+    theta = np.zeros(n) if theta0 is None else np.array(theta0, dtype=float)
     e = np.zeros(n)
     preds = np.empty(n_steps)
-    thetas = np.empty((n_steps, n))
+    thetas = np.empty((n_steps, n)) if keep_weights else None
     preds[0] = theta @ phis[0]
-    thetas[0] = theta
+    if keep_weights:
+        thetas[0] = theta
     v_old = preds[0]
     for t in range(n_steps - 1):
         x, x_next = phis[t], phis[t + 1]
@@ -47,8 +50,9 @@ def true_online_td(phis, cumulants, gammas, alphas, lam):
         theta = theta + (delta + v - v_old) * e - alphas[t] * (v - v_old) * x
         v_old = v_next
         preds[t + 1] = theta @ x_next
-        thetas[t + 1] = theta
-    return preds, thetas
+        if keep_weights:
+            thetas[t + 1] = theta
+    return preds, (thetas if keep_weights else theta)
 
 
 def online_lambda_return(phis, cumulants, gammas, alphas, lam):
