@@ -1,5 +1,18 @@
 """Benchmarks behind ``bento-gym bench``: one module per measurement, timing in :mod:`.timing`.
 
-Each measurement module exposes ``run(quick: bool = False) -> dict`` (JSON-serialisable) and
-``report(result: dict) -> str`` (a human-readable table).
+Each measurement module exposes ``run(quick: bool = False)`` returning a JSON-serialisable
+result (a dict; for :mod:`.table1` the list of Table I rows) and ``report(result) -> str``
+(a human-readable table):
+
+- :mod:`.table1`: the paper's Table I by search (max features whose step fits in 100 ms).
+- :mod:`.latency`: per-step latency split into encode and learn (median, p99, max).
+- :mod:`.coders`: our coders' encode against the peers of :mod:`.peers`.
+- :mod:`.learner`: the learner's step time against the number of features.
+- :mod:`.simulation`: simulated sorting stream speed as a multiple of real time.
+- :mod:`.scaling`: step time against K and against dimensions, and its figure.
+
+:mod:`.workloads` defines the timed online step; :mod:`.targets` checks a whole result
+against the project's performance targets.
 """
+
+__all__: list[str] = []

@@ -11,7 +11,7 @@ from __future__ import annotations
 import gc
 
 from .timing import summarize_ns
-from .workloads import Setting, build, observations, prefault, time_steps
+from .workloads import Setting, build, observations, time_steps
 
 __all__ = ["SETTINGS", "report", "run"]
 
@@ -32,7 +32,6 @@ def run(quick: bool = False, seed: int = 0) -> dict:
     for setting in SETTINGS:
         gc.collect()
         coder, learner = build(setting, seed)
-        prefault(coder, learner)
         samples = time_steps(coder, learner, observations(setting.dims, 4096, seed), n=n)
         rows.append(
             {

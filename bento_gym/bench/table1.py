@@ -52,7 +52,7 @@ class SearchLimits:
     growth: float = 2.0
     rel_tol: float = 0.01
     measure_s: float = 1.0
-    min_steps: int = 11
+    min_steps: int = 21
     max_steps: int = 2001
 
 
@@ -184,5 +184,10 @@ def report(rows: list[dict]) -> str:
             f"{r['representation']:<5}{r['dims']:>5}{r['max_features']:>14,}{r['bound']:>8}"
             f"{r['paper']:>10,}{r['ratio']:>9.0f}x{r['median_step_us']:>12.1f}"
             f"{r['p99_step_us']:>10.1f}{r['bytes'] / 2**20:>9.0f}"
+        )
+    if any(r["bound"] == "memory" for r in rows):
+        lines.append(
+            "bound memory: the cap, not the time budget, stopped the search; ours is the largest"
+            " size tried"
         )
     return "\n".join(lines)

@@ -31,7 +31,6 @@ __all__ = [
     "learner_for",
     "measure_step",
     "observations",
-    "prefault",
     "tc_tiles",
     "tile_coder",
     "time_steps",
@@ -181,19 +180,6 @@ def time_steps(
     return {"encode": encode, "learn": learn, "step": encode + learn}
 
 
-def prefault(*objects: object) -> None:
-    """Touch every memory page of the arrays ``objects`` hold (see :func:`footprint_bytes`).
-
-    ``np.zeros`` maps memory lazily; without this a large weight vector page-faults on first
-    use inside the timed loop, which a controller in its steady state never does.
-    """
-    for array in _arrays(objects):
-        # Read-only arrays were written when they were made, so their pages are already mapped.
-        if array.size and array.flags.c_contiguous and array.flags.writeable:
-            flat = array.reshape(-1).view(np.uint8)
-            flat[::4096] = flat[::4096]
-
-
 def measure_step(
     coder: object,
     learner: object,
@@ -205,14 +191,16 @@ def measure_step(
 ) -> dict:
     """Median, p99 and max of the full step of ``coder`` + ``learner``, in microseconds.
 
-    Prefaults their memory, compiles and probes with a few steps, then times as many steps
-    as fit in ``measure_s`` seconds, clipped to ``[min_steps, max_steps]``.
+    Compiles and probes with a few steps, then times as many steps as fit in ``measure_s``
+    seconds, clipped to ``[min_steps, max_steps]``. Memory is not prefaulted: a large,
+    lazily mapped weight vector pays its first-touch page faults in the tail of the timings,
+    as a controller would (prefaulting zeros does not help on kernels that reclaim
+    zero-filled huge pages).
 
     Returns:
         ``n_features``, ``n_active``, ``bytes`` held, ``steps`` timed, and the step's
         ``median_us``, ``p99_us`` and ``max_us``.
     """
-    prefault(coder, learner)
     xs = observations(dims, 256, seed)
     probe = time_steps(coder, learner, xs, n=1, warmup=2)
     estimate_s = max(float(probe["step"][0]) / 1e9, 1e-7)
