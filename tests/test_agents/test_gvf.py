@@ -1,0 +1,113 @@
+"""GVF and Horde: questions over signals, shared traces, batch against online."""
+
+import numpy as np
+import pandas as pd
+import pytest
+from references.agents_streams import make_stream
+from references.td import dense_features, true_online_td
+
+from agents import GVF, Horde, TrueOnlineTD
+
+
+def _signals(rng, n_steps):
+    return pd.DataFrame(
+        {
+            "shoulder_position": np.sin(np.arange(n_steps) / 9.0),
+            "elbow_load": rng.normal(size=n_steps),
+            "done": (rng.random(n_steps) < 0.05).astype(float),
+        }
+    )
+
+
+def _until_done(signals):
+    return 0.0 if signals["done"] else 0.9
+
+
+def test_gvf_run_equals_its_online_steps_and_the_plain_learner(rng):
+    idx, _, _, _ = make_stream(rng, 50, 300, 4)
+    sig = _signals(rng, 300)
+    batch = GVF("shoulder_position", 0.9, 0.99, 0.01, 50).run(idx, sig)
+    online = GVF("shoulder_position", 0.9, 0.99, 0.01, 50)
+    rows = sig.to_dict("records")
+    stepped = [online.start(idx[0])] + [online.step(rows[t], idx[t]) for t in range(1, 300)]
+    np.testing.assert_array_equal(batch, stepped)
+    plain = TrueOnlineTD(50, 0.01, 0.99).run(idx, sig["shoulder_position"].to_numpy(), 0.9)
+    np.testing.assert_array_equal(batch, plain)
+
+
+def test_gamma_as_a_function_of_the_signals(rng):
+    idx, _, _, _ = make_stream(rng, 20, 200, 3)
+    sig = _signals(rng, 200)
+    mapping = {k: sig[k].to_numpy() for k in sig.columns}
+    preds = GVF("elbow_load", _until_done, 0.9, 0.05, 20).run(idx, mapping)
+    gam = np.where(sig["done"].to_numpy() > 0, 0.0, 0.9)
+    phis = np.array([dense_features(20, r) for r in idx])
+    ref, _ = true_online_td(phis, sig["elbow_load"].to_numpy(), gam, np.full(200, 0.05), 0.9)
+    np.testing.assert_allclose(preds, ref, rtol=1e-9, atol=1e-9)
+
+
+def test_horde_shares_traces_and_equals_separate_gvfs(rng):
+    idx, vals, _, _ = make_stream(rng, 40, 250, 5, real=True)
+    sig = _signals(rng, 250)
+    names = ["shoulder_position", "elbow_load"]
+    horde = Horde.for_signals(names, [0.9, 0.5, _until_done], 0.95, 0.02, 40)
+    assert horde.n_traces == 3 and len(horde.gvfs) == 6
+    out = horde.run(idx, sig, vals)
+    assert out.shape == (250, 6)
+    for j, gvf in enumerate(horde.gvfs):
+        alone = GVF(gvf.cumulant, gvf.gamma, gvf.lam, gvf.alpha, 40).run(idx, sig, vals)
+        np.testing.assert_array_equal(out[:, j], alone)
+        np.testing.assert_array_equal(horde.weights[:, j], _weights_of(gvf, idx, sig, vals))
+    online = Horde.for_signals(names, [0.9, 0.5, _until_done], 0.95, 0.02, 40)
+    rows = sig.to_dict("records")
+    stepped = [online.start(idx[0], vals[0])]
+    stepped += [online.step(rows[t], idx[t], vals[t]) for t in range(1, 250)]
+    np.testing.assert_array_equal(np.array(stepped), out)
+    assert not horde.diverged.any() and (horde.diverged_at == -1).all()
+
+
+def _weights_of(gvf, idx, sig, vals):
+    alone = GVF(gvf.cumulant, gvf.gamma, gvf.lam, gvf.alpha, gvf.n_features)
+    alone.run(idx, sig, vals)
+    return alone.weights
+
+
+def test_horde_over_all_signals_at_several_time_scales(rng):
+    signals = [f"s{i}" for i in range(25)]
+    sig = pd.DataFrame(rng.normal(size=(120, 25)), columns=signals)
+    idx, _, _, _ = make_stream(rng, 300, 120, 8)
+    horde = Horde.for_signals(signals, [0.0, 0.5, 0.9], 0.9, 0.1 / 8, 300)
+    assert horde.n_traces == 3
+    out = horde.run(idx, sig)
+    j = horde.names.index("s7@0.9")
+    alone = TrueOnlineTD(300, 0.1 / 8, 0.9).run(idx, sig["s7"].to_numpy(), 0.9)
+    np.testing.assert_array_equal(out[:, j], alone)
+
+
+def test_bad_questions_and_signals_fail_with_their_names(rng):
+    with pytest.raises(TypeError, match="cumulant"):
+        GVF(3, 0.9, 0.9, 0.1, 10)
+    with pytest.raises(ValueError, match="gamma"):
+        GVF("a", 1.5, 0.9, 0.1, 10)
+    with pytest.raises(ValueError, match="alpha"):
+        GVF("a", 0.9, 0.9, 0.0, 10)
+    with pytest.raises(ValueError, match="n_features"):
+        GVF("a", 0.9, 0.9, 0.1, 0)
+    gvf = GVF("a", 0.9, 0.9, 0.1, 10)
+    with pytest.raises(ValueError, match="'a'"):
+        gvf.run(np.zeros((3, 1), np.int64), {"b": np.zeros(3)})
+    gvf.start([1])
+    with pytest.raises(ValueError, match="'a'"):
+        gvf.step({"b": 1.0}, [2])
+    bad_gamma = GVF("a", lambda s: 2.0, 0.9, 0.1, 10)
+    with pytest.raises(ValueError, match="gamma"):
+        bad_gamma.run(np.zeros((3, 1), np.int64), {"a": np.zeros(3)})
+    with pytest.raises(ValueError, match="n_features"):
+        Horde([GVF("a", 0.9, 0.9, 0.1, 10), GVF("a", 0.9, 0.9, 0.1, 11)])
+    with pytest.raises(ValueError, match="gvfs"):
+        Horde([])
+
+
+def test_horde_gvfs_hold_no_weights_of_their_own(rng):
+    horde = Horde.for_signals(["a", "b"], [0.9], 0.9, 0.1, 1000)
+    assert all(g._learner is None for g in horde.gvfs)
