@@ -9,12 +9,11 @@ to trial, so no two trials are identical.
 
 from __future__ import annotations
 
-import bisect
 from typing import Any
 
 import numpy as np
 
-from bento_gym.arm import DROP_ELBOW, GRIP_CONTACT, HOME, PICK_ELBOW, goal_to_action
+from bento_gym.arm import CONTROL_HZ, DROP_ELBOW, GRIP_CONTACT, HOME, PICK_ELBOW, goal_to_action
 
 __all__ = ["SortingOperator"]
 
@@ -39,14 +38,14 @@ class _Track:
         self.values.append(float(target))
         return begin + duration
 
-    def __call__(self, t: float) -> float:
-        i = bisect.bisect_right(self.times, t)
-        if i >= len(self.times):
-            return self.values[-1]
-        t0, t1 = self.times[i - 1], self.times[i]
-        s = (t - t0) / (t1 - t0)
+    def sample(self, t: np.ndarray) -> np.ndarray:
+        """The goal at each of the times ``t``."""
+        times, values = np.asarray(self.times), np.asarray(self.values)
+        i = np.clip(np.searchsorted(times, t, side="right"), 1, len(times) - 1)
+        t0, t1 = times[i - 1], times[i]
+        s = np.clip((t - t0) / np.maximum(t1 - t0, 1e-12), 0.0, 1.0)
         blend = s * s * s * (10.0 + s * (-15.0 + 6.0 * s))
-        return self.values[i - 1] + (self.values[i] - self.values[i - 1]) * blend
+        return values[i - 1] + (values[i] - values[i - 1]) * blend
 
 
 class SortingOperator:
@@ -63,7 +62,7 @@ class SortingOperator:
         self.seed = seed
         self._rng = np.random.default_rng(None if seed is None else [seed, _SEED_TAG])
         self._trial: int | None = None
-        self._tracks: list[_Track] = []
+        self._actions = np.zeros((1, 5), dtype=np.float32)
 
     def __call__(self, obs: np.ndarray, info: dict[str, Any]) -> np.ndarray:
         """The normalised action commanding this step's five goal positions."""
@@ -71,10 +70,8 @@ class SortingOperator:
         if trial != self._trial:
             self._plan(float(info["bin_shoulder"]))
             self._trial = trial
-        t = float(info["trial_time"])
-        shoulder, elbow, rotation, flexion_offset, gripper = (track(t) for track in self._tracks)
-        # The wrist flexion keeps the hand level against the elbow (plus a small human tilt).
-        return goal_to_action([shoulder, elbow, rotation, flexion_offset - elbow, gripper])
+        step = min(round(float(info["trial_time"]) * CONTROL_HZ), len(self._actions) - 1)
+        return self._actions[step].copy()
 
     def _plan(self, bin_shoulder: float) -> None:
         u = self._rng.uniform
@@ -82,10 +79,9 @@ class SortingOperator:
         # The flexion track is the hand's tilt from level; the goal adds -elbow (see __call__).
         flex = _Track(HOME[_WRIST_FLEXION] + HOME[_ELBOW])
         grip = _Track(HOME[_GRIPPER])
-        self._tracks = [sh, el, rot, flex, grip]
 
-        t = u(0.5, 1.0)  # reaction time at the start pose
-        t = el.move(t, u(1.4, 1.9), PICK_ELBOW)
+        t = u(0.8, 1.5)  # reaction time at the start pose
+        t = el.move(t, u(1.6, 2.1), PICK_ELBOW)
         flex.move(t - 0.6, 0.5, 0.0)  # level the hand exactly before the pads reach the object
         t = grip.move(t + u(0.2, 0.4), u(0.5, 0.8), GRIP_CONTACT - u(0.08, 0.12))
         lift = t + u(0.25, 0.45)
@@ -94,14 +90,24 @@ class SortingOperator:
         arrive = sh.move(
             swing, u(1.6, 2.2) * (0.6 + 0.4 * abs(bin_shoulder - HOME[0])), bin_shoulder
         )
-        # Via-points: the elbow drifts while carrying, the wrist turns a little and back.
+        # Via-points: the elbow drifts while carrying, the wrist turns and tilts a little and back.
         el.move(max(carried, arrive - 0.8), 0.6, el.values[-1] + u(-0.06, 0.04))
         mid = 0.5 * (swing + arrive)
         rot.move(swing, mid - swing, u(-0.3, 0.3))
         rot.move(mid, arrive - mid, 0.0)
+        flex.move(swing, mid - swing, u(-0.12, 0.12))
+        flex.move(mid, arrive - mid, 0.0)
         t = el.move(arrive + u(0.1, 0.3), u(0.8, 1.1), DROP_ELBOW + u(-0.03, 0.03))
         t = grip.move(t + u(0.1, 0.3), u(0.4, 0.6), HOME[_GRIPPER])
-        back = t + u(0.4, 0.7)
-        sh.move(back, u(1.8, 2.4), HOME[_SHOULDER])
+        back = t + u(0.5, 0.9)
+        sh.move(back, u(2.0, 2.6), HOME[_SHOULDER])
         el.move(back, u(1.0, 1.4), HOME[_ELBOW])
         flex.move(back, 1.0, HOME[_WRIST_FLEXION] + HOME[_ELBOW])
+
+        # The whole trial on the 30 Hz control grid, holding the last pose afterwards.
+        end = max(track.times[-1] for track in (sh, el, rot, flex, grip))
+        t = np.arange(round(end * CONTROL_HZ) + 2) / CONTROL_HZ
+        elbow = el.sample(t)
+        # The wrist flexion keeps the hand level against the elbow, plus the planned tilt.
+        goals = [sh.sample(t), elbow, rot.sample(t), flex.sample(t) - elbow, grip.sample(t)]
+        self._actions = goal_to_action(np.stack(goals, axis=1))

@@ -11,17 +11,18 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+import numba
 import numpy as np
 
 from bento_gym.arm import TICK, VELOCITY_UNIT, ServoSpec
 
 __all__ = ["LOAD_UNIT", "VOLTAGE_UNIT", "ServoSensors"]
 
-LOAD_UNIT: float = 0.001  # Present Load: ~0.1 % of maximum torque per count [EM]
+LOAD_UNIT: float = 1e-3  # Present Load: ~0.1 % of maximum torque per count [EM]
 VOLTAGE_UNIT: float = 0.1  # Present Voltage: 0.1 V per unit [EM]
 
 SUPPLY_VOLTAGE = 12.0  # nominal supply [EM]
-SUPPLY_RESISTANCE = 0.25  # ohm, supply and harness shared by all servos [EST]
+SUPPLY_RESISTANCE = 0.15  # ohm, supply and harness shared by all servos [EST]
 LEAD_RESISTANCE = 0.05  # ohm, each servo's own lead [EST]
 IDLE_CURRENT = 0.05  # A per servo, electronics only, does not heat the winding [EST]
 
@@ -34,16 +35,13 @@ VOLTAGE_NOISE = 0.03
 TEMPERATURE_NOISE = 0.05
 
 
-def _quantise(x: np.ndarray, unit: float) -> np.ndarray:
-    return np.round(x / unit) * unit + 0.0  # + 0.0 turns -0.0 into 0.0
-
-
 class ServoSensors:
     """Sensor model of a chain of servos; :meth:`read` returns one reading per servo.
 
     Args:
         servos: The servos' specifications, one per joint.
         force_limits: Each actuator's maximum torque (N m), the denominator of the load.
+        dt: Time between readings, s.
         ambient: Ambient temperature, deg C.
         noise: Scale of every noise term (0 gives noiseless, still quantised readings).
     """
@@ -52,69 +50,115 @@ class ServoSensors:
         self,
         servos: Sequence[ServoSpec],
         force_limits: np.ndarray,
+        dt: float,
         ambient: float = 25.0,
         noise: float = 1.0,
     ) -> None:
         if not np.isfinite(ambient) or not -5.0 <= ambient <= 60.0:
             raise ValueError(f"ambient must be in [-5, 60] deg C, got {ambient}")
+        if not np.isfinite(dt) or not 0.0 < dt <= 1.0:
+            raise ValueError(f"dt must be in (0, 1] s, got {dt}")
         if not np.isfinite(noise) or noise < 0.0:
             raise ValueError(f"noise must be a finite scale >= 0, got {noise}")
         self.ambient = float(ambient)
         self.noise = float(noise)
-        self._force_limits = np.asarray(force_limits, dtype=np.float64)
-        self._stall_current = np.array([s.stall_current for s in servos])
-        self._stall_torque = np.array([s.stall_torque for s in servos])
-        self._resistance = np.array([s.winding_resistance for s in servos])
-        self._r_wc = np.array([s.r_winding_case for s in servos])
-        self._r_ca = np.array([s.r_case_ambient for s in servos])
-        self._c_w = np.array([s.tau_winding / s.r_winding_case for s in servos])
-        self._c_c = np.array([s.tau_case / s.r_case_ambient for s in servos])
-        self.winding = np.full(len(servos), self.ambient)
-        self.case = np.full(len(servos), self.ambient)
-        self.current = np.zeros(len(servos))
+        if len(force_limits) != len(servos):
+            raise ValueError(f"force_limits must have one value per servo ({len(servos)})")
+        # The kernel's parameters, one column per servo. Rows: force limit, stall current, stall
+        # torque, winding resistance, R winding-case, R case-ambient, C winding, C case, then
+        # the noise scale of position, velocity, load, temperature, voltage, then dt, ambient.
+        n = len(servos)
+        noise_sd = [POSITION_NOISE, VELOCITY_NOISE, LOAD_NOISE, TEMPERATURE_NOISE, VOLTAGE_NOISE]
+        self._params = np.array(
+            [
+                np.asarray(force_limits, dtype=np.float64),
+                [s.stall_current for s in servos],
+                [s.stall_torque for s in servos],
+                [s.winding_resistance for s in servos],
+                [s.r_winding_case for s in servos],
+                [s.r_case_ambient for s in servos],
+                [s.tau_winding / s.r_winding_case for s in servos],
+                [s.tau_case / s.r_case_ambient for s in servos],
+                *([self.noise * sd] * n for sd in noise_sd),
+                [float(dt)] * n,
+                [self.ambient] * n,
+            ]
+        )
+        # Rows: winding temperature, case temperature (deg C), current (A).
+        self.state = np.zeros((3, n))
+        self.reset()
+
+    @property
+    def winding(self) -> np.ndarray:
+        """Winding temperatures, deg C."""
+        return self.state[0]
+
+    @property
+    def case(self) -> np.ndarray:
+        """Case temperatures, deg C (what the servo reports, in whole degrees)."""
+        return self.state[1]
+
+    @property
+    def current(self) -> np.ndarray:
+        """Currents drawn at the last reading, A."""
+        return self.state[2]
 
     def reset(self) -> None:
         """Cool every servo to ambient."""
-        self.winding[:] = self.ambient
-        self.case[:] = self.ambient
-        self.current[:] = 0.0
+        self.state[:2] = self.ambient
+        self.state[2] = 0.0
 
     def read(
         self,
         qpos: np.ndarray,
         qvel: np.ndarray,
         force: np.ndarray,
-        dt: float,
         rng: np.random.Generator,
         out: np.ndarray,
     ) -> np.ndarray:
         """Advance the thermal model by ``dt`` and write one reading per servo into ``out``.
 
         Args:
-            qpos: Joint angles, rad.
-            qvel: Joint velocities, rad/s.
-            force: Actuator torques, N m.
-            dt: Time since the previous reading, s.
+            qpos: Joint angles, rad; the first n_servos entries are read.
+            qvel: Joint velocities, rad/s; the first n_servos entries are read.
+            force: Actuator torques, N m (n_servos,).
             rng: The generator all noise is drawn from.
-            out: A (n_servos, 5) array: position, velocity, load, temperature, voltage.
+            out: A (n_servos, 5) float64 array: position, velocity, load, temperature, voltage.
 
         Returns:
             ``out``.
         """
-        # Current follows torque (I = I_stall * tau / tau_stall); copper loss heats the winding.
-        self.current = self._stall_current * np.abs(force) / self._stall_torque
-        heat = self.current**2 * self._resistance
-        flow = (self.winding - self.case) / self._r_wc
-        self.winding += dt * (heat - flow) / self._c_w
-        self.case += dt * (flow - (self.case - self.ambient) / self._r_ca) / self._c_c
-        total = float(self.current.sum()) + IDLE_CURRENT * self.current.size
-        volts = SUPPLY_VOLTAGE - SUPPLY_RESISTANCE * total - LEAD_RESISTANCE * self.current
-
-        noise = rng.standard_normal((5, self.current.size)) * self.noise
-        out[:, 0] = _quantise(qpos + POSITION_NOISE * noise[0], TICK)
-        out[:, 1] = _quantise(qvel + VELOCITY_NOISE * noise[1], VELOCITY_UNIT)
-        load = force / self._force_limits + LOAD_NOISE * noise[2]
-        out[:, 2] = _quantise(np.clip(load, -1.0, 1.0), LOAD_UNIT)
-        out[:, 3] = np.round(self.case + TEMPERATURE_NOISE * noise[3])
-        out[:, 4] = _quantise(volts + VOLTAGE_NOISE * noise[4], VOLTAGE_UNIT)
+        n = self.state.shape[1]
+        if out.shape != (n, 5) or len(qpos) < n or len(qvel) < n or len(force) != n:
+            raise ValueError(f"read: qpos, qvel need >= {n} entries, force {n}, out ({n}, 5)")
+        _read(qpos, qvel, force, rng.standard_normal((n, 5)), self._params, self.state, out)
         return out
+
+
+@numba.njit(cache=True, nogil=True)
+def _read(qpos, qvel, force, noise, params, state, out):
+    n = state.shape[1]
+    dt = params[13, 0]
+    ambient = params[14, 0]
+    total = IDLE_CURRENT * n
+    for i in range(n):
+        # Current follows torque (I = I_stall tau / tau_stall); copper loss heats the winding.
+        current = params[1, i] * abs(force[i]) / params[2, i]
+        state[2, i] = current
+        total += current
+        flow = (state[0, i] - state[1, i]) / params[4, i]
+        state[0, i] += dt * (current * current * params[3, i] - flow) / params[6, i]
+        state[1, i] += dt * (flow - (state[1, i] - ambient) / params[5, i]) / params[7, i]
+    bus = SUPPLY_VOLTAGE - SUPPLY_RESISTANCE * total
+    for i in range(n):
+        position = qpos[i] + params[8, i] * noise[i, 0]
+        velocity = qvel[i] + params[9, i] * noise[i, 1]
+        load = min(max(force[i] / params[0, i] + params[10, i] * noise[i, 2], -1.0), 1.0)
+        volts = bus - LEAD_RESISTANCE * state[2, i] + params[12, i] * noise[i, 4]
+        # Whole units (+ 0.0 turns -0.0 into 0.0); load and voltage divide by their integer
+        # counts per unit, so a reading is the float nearest its decimal value (11.1 V).
+        out[i, 0] = np.rint(position / TICK) * TICK + 0.0
+        out[i, 1] = np.rint(velocity / VELOCITY_UNIT) * VELOCITY_UNIT + 0.0
+        out[i, 2] = np.rint(load * 1000.0) / 1000.0 + 0.0
+        out[i, 3] = np.rint(state[1, i] + params[11, i] * noise[i, 3]) + 0.0
+        out[i, 4] = np.rint(volts * 10.0) / 10.0 + 0.0

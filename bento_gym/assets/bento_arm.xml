@@ -19,17 +19,20 @@
 -->
 <mujoco model="bento_arm">
   <compiler angle="radian" autolimits="true"/>
-  <!-- 1/600 s x 20 substeps = exactly 30 Hz control, the rate the Bento Arm software reads its
-       servos [EST: speed/accuracy trade-off chosen for >= 100x real time]. Elliptic cones let
-       the chopstick pads hold the object by friction; impratio 10 (as in Fetch) made a box
-       dropped into a bin bounce out at 100+ rad/s here, so it stays at 1. -->
-  <option timestep="0.0016666666666666668" integrator="implicitfast" cone="elliptic"
-          impratio="1" iterations="30" ls_iterations="8">
+  <!-- 1/450 s x 15 substeps (FRAME_SKIP in arm.py) = exactly 30 Hz control, the rate the Bento
+       Arm software reads its servos [EST: speed/accuracy trade-off for >= 100x real time; all
+       trials also succeed at 1/600 s and 1/300 s]. Elliptic cones let the chopstick pads hold
+       the object by friction; impratio 10 (as in Fetch) made a box dropped into a bin bounce
+       out at 100+ rad/s here, so it stays at 1. Newton converges in a few iterations here;
+       the caps only bound the worst step. -->
+  <option timestep="0.0022222222222222222" integrator="implicitfast" cone="elliptic"
+          impratio="1" iterations="10" ls_iterations="5">
     <flag warmstart="enable"/>
   </option>
   <size memory="2M"/>
   <visual>
     <global offwidth="640" offheight="480"/>
+    <headlight ambient="0.35 0.35 0.35" diffuse="0.5 0.5 0.5"/>
     <quality shadowsize="2048"/>
   </visual>
 
@@ -68,13 +71,12 @@
 
   <asset>
     <texture name="grid" type="2d" builtin="checker" width="256" height="256"
-             rgb1="0.30 0.32 0.35" rgb2="0.26 0.28 0.30"/>
+             rgb1="0.62 0.64 0.66" rgb2="0.55 0.57 0.60"/>
     <material name="grid" texture="grid" texrepeat="8 8"/>
   </asset>
 
   <worldbody>
     <light pos="0.3 -0.6 1.2" dir="-0.2 0.5 -1" diffuse="0.8 0.8 0.8"/>
-    <camera name="overview" pos="1.05 -0.75 0.85" xyaxes="0.58 0.81 0 -0.42 0.30 0.86"/>
     <!-- Table top: the arm's base stands on it at the origin. -->
     <geom name="table" class="prop" type="plane" size="1 1 0.01" material="grid"/>
 
@@ -128,7 +130,9 @@
                   size="0.004" mass="0.006"/>
             <geom name="fixed_pad" class="pad" pos="0.163 0.0055 0.0007"
                   size="0.025 0.0015 0.008" mass="0.002"/>
-            <site name="grasp" pos="0.163 0.031 0.0007" size="0.004" rgba="1 0 0 0.3"/>
+            <site name="fixed_pad" type="box" pos="0.163 0.0055 0.0007" size="0.026 0.003 0.009"
+                  group="4"/>
+            <site name="grasp" pos="0.163 0.031 0.0007" size="0.004" group="4"/>
 
             <!-- Moving chopstick, hinged 3 cm beside the fixed one [EST]; at 0 rad its tip meets
                  the fixed chopstick's tip. -->
@@ -140,6 +144,8 @@
                    flat on the object's face, parallel to the fixed pad [EST: design choice]. -->
               <geom name="moving_pad" class="pad" pos="0.08161 -0.00636 0" euler="0 0 -0.3563"
                     size="0.025 0.0015 0.008" mass="0.002"/>
+              <site name="moving_pad" type="box" pos="0.08161 -0.00636 0" euler="0 0 -0.3563"
+                    size="0.026 0.003 0.009" group="4"/>
             </body>
           </body>
         </body>
@@ -178,11 +184,12 @@
     </body>
 
     <!-- The object in play: one free box reused for every trial; the env sets its mass and
-         colour to the trial's object (light / medium / heavy). 4 x 4 x 7 cm [EST]. -->
+         colour to the trial's object (light / medium / heavy). 4 x 4 x 7 cm [EST]. condim 3:
+         only its contacts with the pads (condim 4) need torsional friction. -->
     <body name="object" pos="0.45289 -0.14653 0.28092" euler="0 0 -0.5">
       <freejoint name="object"/>
       <geom name="object" type="box" size="0.02 0.02 0.035" mass="0.2" contype="2"
-            conaffinity="1" condim="4" friction="1.0 0.02 0.0001" rgba="0.2 0.5 0.9 1"/>
+            conaffinity="1" condim="3" friction="1.0 0.02 0.0001" rgba="0.2 0.5 0.9 1"/>
     </body>
   </worldbody>
 
@@ -195,4 +202,10 @@
     <position name="wrist_flexion" class="mx28" joint="wrist_flexion" ctrlrange="-1.9297 1.9635"/>
     <position name="gripper" class="mx28" joint="gripper" ctrlrange="-0.1841 1.1535"/>
   </actuator>
+
+  <!-- Contact on each chopstick pad: the env's grasp detection (not a Bento Arm sensor). -->
+  <sensor>
+    <touch name="fixed_pad_touch" site="fixed_pad"/>
+    <touch name="moving_pad_touch" site="moving_pad"/>
+  </sensor>
 </mujoco>

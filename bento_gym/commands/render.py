@@ -1,17 +1,83 @@
-"""``bento-gym render``: not built yet (see its issue)."""
+"""``bento-gym render``: a GIF or video of the simulated arm doing sorting trials.
+
+``bento-gym render --out trial.gif [--seed 0] [--trials 1] [--fps 15] [--width 480]
+[--height 360]``; a ``.mp4`` name writes a video (needs imageio's ffmpeg plugin).
+Rendering is headless (``MUJOCO_GL=egl`` is used when no GL backend is set).
+"""
 
 from __future__ import annotations
 
 import argparse
-import sys
+import os
+from pathlib import Path
+
+__all__ = ["configure", "main", "render_trials"]
+
+_SUFFIXES = (".gif", ".mp4")
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
     """Add this subcommand's arguments to ``parser``."""
-    parser.description = (parser.description or "") + " (not built yet)"
+    parser.add_argument("--out", default="trial.gif", help="output .gif or .mp4 (trial.gif)")
+    parser.add_argument("--seed", type=int, default=0, help="session and operator seed (0)")
+    parser.add_argument("--trials", type=int, default=1, help="trials to render (1)")
+    parser.add_argument("--fps", type=int, default=15, help="frames per second, <= 30 (15)")
+    parser.add_argument("--width", type=int, default=480, help="pixels (480)")
+    parser.add_argument("--height", type=int, default=360, help="pixels (360)")
+
+
+def render_trials(
+    out: str | os.PathLike[str],
+    seed: int = 0,
+    trials: int = 1,
+    fps: int = 15,
+    width: int = 480,
+    height: int = 360,
+) -> Path:
+    """Simulate ``trials`` sorting trials with the scripted operator and write them to ``out``.
+
+    Returns:
+        The written file's path.
+
+    Raises:
+        ValueError: For an unknown suffix or an out-of-range argument.
+    """
+    path = Path(out)
+    if path.suffix.lower() not in _SUFFIXES:
+        raise ValueError(f"--out must end in {' or '.join(_SUFFIXES)}, got {path.name!r}")
+    if trials < 1:
+        raise ValueError(f"--trials must be >= 1, got {trials}")
+    if not 1 <= fps <= 30 or 30 % fps:
+        raise ValueError(f"--fps must divide 30 (1, 2, 3, 5, 6, 10, 15, 30), got {fps}")
+    if not (16 <= width <= 1920 and 16 <= height <= 1080):
+        raise ValueError(f"--width/--height must be in 16..1920 / 16..1080, got {width}x{height}")
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    import imageio.v3 as iio
+
+    from bento_gym.envs.sorting import SortingEnv
+    from bento_gym.operator import SortingOperator
+
+    env = SortingEnv(n_trials=trials, render_mode="rgb_array", width=width, height=height)
+    operator = SortingOperator(seed=seed)
+    obs, info = env.reset(seed=seed)
+    frames = [env.render()]
+    truncated, step = False, 0
+    while not truncated:
+        obs, _, _, truncated, info = env.step(operator(obs, info))
+        step += 1
+        if step % (30 // fps) == 0:
+            frames.append(env.render())
+    env.close()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if path.suffix.lower() == ".gif":
+        iio.imwrite(path, frames, duration=1000 / fps, loop=0)
+    else:
+        iio.imwrite(path, frames, fps=fps)
+    return path
 
 
 def main(args: argparse.Namespace) -> int:
-    """Report that the subcommand is not built yet."""
-    print("bento-gym render: not built yet", file=sys.stderr)
-    return 1
+    """Render and print the file's path."""
+    path = render_trials(args.out, args.seed, args.trials, args.fps, args.width, args.height)
+    print(f"wrote {path}")
+    return 0

@@ -19,7 +19,14 @@ from gymnasium import spaces
 from gymnasium.envs.mujoco.mujoco_env import MujocoEnv
 from gymnasium.utils import EzPickle
 
-from bento_gym.arm import BIN_SHOULDER, HOME, MODEL_PATH, OBJECTS, SERVOS, action_to_goal
+from bento_gym.arm import (
+    BIN_SHOULDER,
+    FRAME_SKIP,
+    HOME,
+    MODEL_PATH,
+    OBJECTS,
+    SERVOS,
+)
 from bento_gym.sensors import ServoSensors
 from bento_gym.signals import JOINTS, SIGNALS, resolve_sensors, signal_bounds
 
@@ -53,7 +60,7 @@ class SortingEnv(MujocoEnv, EzPickle):
     """The Bento Arm sorting three objects by weight into three bins (Travnik & Pilarski 2017).
 
     One episode is one session of ``n_trials`` shuffled trials; it is truncated at the end of
-    the last trial and never terminates. Control runs at 30 Hz (1/600 s x 20 substeps).
+    the last trial and never terminates. Control runs at 30 Hz (1/450 s x 15 substeps).
 
     ===========  =======================  ================================================
     space        shape, dtype             content
@@ -119,7 +126,7 @@ class SortingEnv(MujocoEnv, EzPickle):
         MujocoEnv.__init__(
             self,
             str(MODEL_PATH),
-            frame_skip=20,
+            frame_skip=FRAME_SKIP,
             observation_space=spaces.Box(low, high, dtype=np.float64),
             render_mode=render_mode,
             width=width,
@@ -130,12 +137,15 @@ class SortingEnv(MujocoEnv, EzPickle):
         self._obs_low, self._obs_high = low, high
         m = self.model
         self.action_space = spaces.Box(-1.0, 1.0, shape=(m.nu,), dtype=np.float32)
+        self._dt = self.dt
         self._sensors = ServoSensors(
-            SERVOS, m.actuator_forcerange[:, 1].copy(), ambient_temperature, noise
+            SERVOS, m.actuator_forcerange[:, 1].copy(), self._dt, ambient_temperature, noise
         )
+        self._goal_centre = m.actuator_ctrlrange.mean(axis=1)
+        self._goal_half = 0.5 * (m.actuator_ctrlrange[:, 1] - m.actuator_ctrlrange[:, 0])
+        self._touch = (m.sensor("fixed_pad_touch").adr[0], m.sensor("moving_pad_touch").adr[0])
         self._object_body = m.body("object").id
         self._object_geom = m.geom("object").id
-        self._pads = np.array([m.geom("fixed_pad").id, m.geom("moving_pad").id])
         self._object_qpos = m.jnt_qposadr[m.joint("object").id]
         self._object_qvel = m.jnt_dofadr[m.joint("object").id]
         self._object_start = self.init_qpos[self._object_qpos : self._object_qpos + 7].copy()
@@ -169,12 +179,9 @@ class SortingEnv(MujocoEnv, EzPickle):
         d.qvel[self._object_qvel : self._object_qvel + 6] = 0.0
 
     def _pads_touching(self) -> bool:
-        ncon = self.data.ncon
-        if ncon == 0:
-            return False
-        geoms = self.data.contact.geom[:ncon]
-        with_object = geoms[(geoms[:, 0] == self._object_geom) | (geoms[:, 1] == self._object_geom)]
-        return bool(np.isin(self._pads, with_object).all())
+        # Touch sensors on both pads (pads collide with the object only, see the MJCF).
+        data = self.data.sensordata
+        return data[self._touch[0]] > 0.0 and data[self._touch[1]] > 0.0
 
     def _landing_bin(self, xyz: np.ndarray) -> str:
         for name, (centre, floor) in self._bins.items():
@@ -233,10 +240,12 @@ class SortingEnv(MujocoEnv, EzPickle):
         if self._next_trial:
             self._start_trial(self.trial + 1)
             self._next_trial = False
-        self.data.ctrl[:] = action_to_goal(np.clip(action, -1.0, 1.0))
+        self.data.ctrl[:] = self._goal_centre + self._goal_half * np.minimum(
+            np.maximum(action, -1.0), 1.0
+        )
         mujoco.mj_step(self.model, self.data, nstep=self.frame_skip)
         self._steps += 1
-        self.time = self._steps * self.dt
+        self.time = self._steps * self._dt
         ended = self._advance_phase()
         truncated = ended and self.trial == self.n_trials - 1
         self._next_trial = ended and not truncated
@@ -247,12 +256,12 @@ class SortingEnv(MujocoEnv, EzPickle):
 
     def _read_sensors(self) -> None:
         d = self.data
-        self._sensors.read(
-            d.qpos[:5], d.qvel[:5], d.actuator_force, self.dt, self.np_random, self._readings
-        )
+        self._sensors.read(d.qpos, d.qvel, d.actuator_force, self.np_random, self._readings)
 
     def _get_obs(self) -> np.ndarray:
-        return np.clip(self._signals[self._select], self._obs_low, self._obs_high)
+        obs = self._signals[self._select]
+        np.maximum(obs, self._obs_low, out=obs)
+        return np.minimum(obs, self._obs_high, out=obs)
 
     def _get_info(self) -> dict[str, Any]:
         return {
