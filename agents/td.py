@@ -385,9 +385,13 @@ class SharedTraceTD:
 
 
 def _records(n: int, width: int) -> np.ndarray:
-    """Zeroed (n, width) float64 feature records starting on a 64-byte (cache line) boundary."""
+    """Zeroed (n, width) float64 feature records starting on a 64-byte (cache line) boundary.
+
+    Written now rather than lazily zeroed by the OS, so no step pays a page fault.
+    """
     nbytes = n * width * 8
-    buf = np.zeros(nbytes + 64, dtype=np.uint8)
+    buf = np.empty(nbytes + 64, dtype=np.uint8)
+    buf.fill(0)
     offset = -buf.ctypes.data % 64
     return buf[offset : offset + nbytes].view(np.float64).reshape(n, width)
 
