@@ -33,7 +33,7 @@ import numpy as np
 from numba import njit
 
 from ._scaling import _clip_scaled
-from .config import FASTMATH
+from .config import CACHE, FASTMATH
 
 __all__ = [
     "_kanerva_batch",
@@ -50,7 +50,7 @@ _BISECTIONS = 10
 _BISECTIONS_EXACT = 16
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=CACHE, fastmath=FASTMATH)
 def _scale_unit(x, fparams, u):  # pragma: no cover - compiled
     for j in range(x.shape[0]):
         v = x[j]
@@ -60,7 +60,7 @@ def _scale_unit(x, fparams, u):  # pragma: no cover - compiled
     return 0
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=CACHE, fastmath=FASTMATH)
 def _sqdist_block(protos, u, start, stop, out):  # pragma: no cover - compiled
     """``out[i - start]`` = squared distance from ``u`` to prototype ``i`` in [start, stop).
 
@@ -99,7 +99,7 @@ def _sqdist_block(protos, u, start, stop, out):  # pragma: no cover - compiled
         j += 1
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def _quickselect(a, n, k):  # pragma: no cover - compiled
     """Return the k-th smallest (0-based) of ``a[:n]``, reordering ``a[:n]`` in place.
 
@@ -154,7 +154,7 @@ def _quickselect(a, n, k):  # pragma: no cover - compiled
     return a[k]
 
 
-@njit(cache=True)
+@njit(cache=CACHE)
 def _stable_sort_pairs(v, ix, n, tv, ti):  # pragma: no cover - compiled
     """Sort ``v[:n]`` ascending, carrying ``ix``, stably (ties keep their order); tv/ti scratch."""
     for lo in range(0, n, _INSERTION_RUN):
@@ -205,7 +205,7 @@ def _stable_sort_pairs(v, ix, n, tv, ti):  # pragma: no cover - compiled
         ix[:n] = si[:n]
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=CACHE, fastmath=FASTMATH)
 def _kanerva_encode(x, fparams, protos, r2, fbuf, out):  # pragma: no cover - compiled
     """Write the indices of prototypes with squared distance < r2 into ``out``; count, -1 NaN."""
     d = x.shape[0]
@@ -226,7 +226,7 @@ def _kanerva_encode(x, fparams, protos, r2, fbuf, out):  # pragma: no cover - co
     return count
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=CACHE, fastmath=FASTMATH)
 def _kanerva_batch(X, fparams, protos, r2, fbuf, row):  # pragma: no cover - compiled
     """Ragged Kanerva features of every row of ``X``: (flat indices, offsets of length T+1)."""
     T = X.shape[0]
@@ -247,7 +247,7 @@ def _kanerva_batch(X, fparams, protos, r2, fbuf, row):  # pragma: no cover - com
     return flat[:total].copy(), offsets
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=CACHE, fastmath=FASTMATH)
 def _count_le(a, n, t):  # pragma: no cover - compiled
     count = 0
     for i in range(n):
@@ -255,7 +255,7 @@ def _count_le(a, n, t):  # pragma: no cover - compiled
     return count
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=CACHE, fastmath=FASTMATH)
 def _bracket(a, n, rank, steps):  # pragma: no cover - compiled
     """Values ``lo < hi`` with ``count(a[:n] <= lo) = below < rank <= count(a[:n] <= hi)``.
 
@@ -281,7 +281,7 @@ def _bracket(a, n, rank, steps):  # pragma: no cover - compiled
     return lo, hi, below
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=CACHE, fastmath=FASTMATH)
 def _kth_smallest(a, n, rank, work):  # pragma: no cover - compiled
     """The rank-th smallest (1-based) of the non-negative ``a[:n]``; ``work`` is scratch (n)."""
     lo, hi, below = _bracket(a, n, rank, _BISECTIONS_EXACT)
@@ -293,7 +293,7 @@ def _kth_smallest(a, n, rank, work):  # pragma: no cover - compiled
     return _quickselect(work, m, rank - below - 1)
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=CACHE, fastmath=FASTMATH)
 def _collect(dist, n, first, thr, cand, cand_ix, m):  # pragma: no cover - compiled
     """Append ``dist[i] <= thr`` (index ``first + i``) to the candidates from position m.
 
@@ -310,7 +310,7 @@ def _collect(dist, n, first, thr, cand, cand_ix, m):  # pragma: no cover - compi
     return m
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=CACHE, fastmath=FASTMATH)
 def _emit(dist, index, m, c, kth, out_idx, out_d):  # pragma: no cover - compiled
     """Copy the c entries with (dist, index) <= (kth, largest tied index) into the outputs.
 
@@ -334,7 +334,7 @@ def _emit(dist, index, m, c, kth, out_idx, out_d):  # pragma: no cover - compile
         k += (di < kth) | tie
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=CACHE, fastmath=FASTMATH)
 def _skc_encode(
     x, fparams, protos, c, n_block, n_sample, rank, cap, real, fbuf, ibuf, full, out
 ):  # pragma: no cover - compiled
@@ -392,7 +392,7 @@ def _skc_encode(
     return status
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=CACHE, fastmath=FASTMATH)
 def _skc_batch(
     X, fparams, protos, c, n_block, n_sample, rank, cap, real, fbuf, ibuf, full, out
 ):  # pragma: no cover - compiled

@@ -8,12 +8,12 @@ from __future__ import annotations
 
 from numba import njit
 
-from .config import FASTMATH
+from .config import CACHE, FASTMATH
 
 __all__ = ["_clip_scaled"]
 
 
-@njit(cache=True, inline="always", fastmath=FASTMATH)
+@njit(cache=CACHE, inline="always", fastmath=FASTMATH)
 def _clip_scaled(v, low, scale, top):  # pragma: no cover - compiled
     s = (v - low) * scale
     if s < 0.0:

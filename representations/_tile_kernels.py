@@ -20,7 +20,7 @@ import numpy as np
 from numba import njit
 
 from ._scaling import _clip_scaled
-from .config import FASTMATH
+from .config import CACHE, FASTMATH
 
 __all__ = ["MODE_DENSE", "MODE_MODULAR", "MODE_TABLE", "_tc_encode", "_tc_encode_batch"]
 
@@ -32,7 +32,7 @@ _M1 = np.uint64(0xBF58476D1CE4E5B9)
 _M2 = np.uint64(0x94D049BB133111EB)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=CACHE, inline="always")
 def _mix(key):  # pragma: no cover - compiled
     # splitmix64 finalizer: spreads structured tile keys over all 64 bits.
     z = np.uint64(key)
@@ -41,12 +41,12 @@ def _mix(key):  # pragma: no cover - compiled
     return z ^ (z >> np.uint64(31))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=CACHE, inline="always")
 def _modular(key, memory):  # pragma: no cover - compiled
     return np.int64(_mix(key) % np.uint64(memory))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=CACHE, inline="always")
 def _table_index(table, key, memory):  # pragma: no cover - compiled
     cap = (table.shape[0] - 2) // 2
     mask = np.uint64(cap - 1)
@@ -68,7 +68,7 @@ def _table_index(table, key, memory):  # pragma: no cover - compiled
     return count
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=CACHE, fastmath=FASTMATH)
 def _tc_encode(x, fparams, geom, table, mode, memory, out):  # pragma: no cover - compiled
     """Write the tile index of every tiling for observation ``x`` into ``out``; -1 on NaN."""
     n = out.shape[0]
@@ -105,7 +105,7 @@ def _tc_encode(x, fparams, geom, table, mode, memory, out):  # pragma: no cover 
     return 0
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=CACHE, fastmath=FASTMATH)
 def _tc_encode_batch(X, fparams, geom, table, mode, memory, out):  # pragma: no cover - compiled
     """Encode each row of ``X`` into the same row of ``out``; return the first NaN row or -1."""
     for r in range(X.shape[0]):

@@ -6,8 +6,11 @@ differences in the same order, and fast-math would let LLVM reorder those sums.
 
 from __future__ import annotations
 
+import numba
+
 __all__ = [
     "BLOCK",
+    "CACHE",
     "FASTMATH",
     "SAMPLE_HITS",
     "SAMPLE_MIN",
@@ -17,6 +20,10 @@ __all__ = [
 
 FASTMATH = False
 """Never reorder floating-point sums (rankings must be reproducible bit for bit)."""
+
+CACHE = not numba.config.BOUNDSCHECK
+"""Cache compiled kernels on disk, except under ``NUMBA_BOUNDSCHECK=1``: numba's cache ignores
+that flag and would load the unchecked machine code."""
 
 BLOCK = 512
 """Prototypes per distance block: the block's float64 distances stay in L1 cache."""
