@@ -252,9 +252,16 @@ def _start_checked(rec, hist, st, it, idx, val):
 
 @numba.njit(cache=True)
 def _run(rec, hist, st, it, flat_idx, offsets, flat_val, cs, gammas, out):
-    """A whole stream (ragged rows ``offsets[t]:offsets[t+1]``), inputs already validated."""
+    """A whole stream (ragged rows ``offsets[t]:offsets[t+1]``), inputs already validated.
+
+    Stops early, returning the number of rows done, when ``hist`` has no room for two more
+    epochs (the caller grows it and continues); ``it``/``st`` must hold the longest row.
+    """
     binary = flat_val.shape[0] == 0
-    for t in range(offsets.shape[0] - 1):
+    n_rows = offsets.shape[0] - 1
+    for t in range(n_rows):
+        if it[CNT, K] + 2 > hist.shape[0]:
+            return t
         lo = offsets[t]
         hi = offsets[t + 1]
         idx = flat_idx[lo:hi]
@@ -263,6 +270,7 @@ def _run(rec, hist, st, it, flat_idx, offsets, flat_val, cs, gammas, out):
             _start(rec, hist, st, it, idx, val, out[t])
         else:
             _advance(rec, hist, st, it, idx, val, cs[t], gammas[t], out[t])
+    return n_rows
 
 
 @numba.njit(cache=True)

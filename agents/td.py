@@ -378,9 +378,17 @@ class SharedTraceTD:
         out = np.empty((n_steps, self._g))
         if n_steps == 0:
             return out
-        self._reserve(n_steps + 2, int(np.diff(offsets).max()))
+        self._reserve(2, int(np.diff(offsets).max()))
         self._started = True
-        kn._run(self._rec, self._hist, self._st, self._it, flat, offsets, flat_val, cs, gammas, out)
+        done = 0
+        while True:
+            done += kn._run(
+                self._rec, self._hist, self._st, self._it, flat, offsets[done:],
+                flat_val, cs[done:], gammas[done:], out[done:],
+            )  # fmt: skip
+            if done == n_steps:
+                break
+            self._reserve(self._hist.shape[0], 0)  # the epoch history is full: double it
         return out
 
 

@@ -247,3 +247,12 @@ def test_many_active_features_grow_the_buffers(rng):
     idx, vals, cum, gam = make_stream(rng, 9000, 60, 200, True)
     stepped, _ = step_through(TrueOnlineTD(9000, 0.001, 0.99), idx, vals, cum, gam)
     np.testing.assert_array_equal(TrueOnlineTD(9000, 0.001, 0.99).run(idx, cum, gam, vals), stepped)
+
+
+def test_an_epoch_every_step_grows_the_history_in_run_and_step(rng):
+    idx, _, cum, _ = make_stream(rng, 20, 3000, 2)
+    stepped, weights = step_through(TrueOnlineTD(20, 0.1, 0.0), idx, None, cum, np.full(3000, 0.9))
+    learner = TrueOnlineTD(20, 0.1, 0.0)
+    np.testing.assert_array_equal(learner.run(idx, cum, 0.9), stepped)
+    np.testing.assert_array_equal(learner.weights, weights[-1])
+    assert learner._core._hist.shape[0] >= 3000
