@@ -12,8 +12,10 @@ the truncation cannot bias the metric; ``tol=None`` gives the returns over the a
 horizon instead.
 
 The paper's metric is the mean absolute error between predictions and realised returns over
-the last 10% of a stream (the last ``ceil(fraction * T)`` states, of which the complete
-ones are scored); :func:`mae_last_fraction` can also divide it by the signal's range.
+the last 10% of a stream. :func:`mae_last_fraction` takes the states whose return is known
+(not NaN) and scores the last ``ceil(fraction * n_known)`` of them, so a stream of T states
+at gamma = 0.9 is scored on states ``[k - ceil(0.1 k), k)`` with ``k = T - 197``; it can also
+divide the error by the signal's range.
 """
 
 from __future__ import annotations
@@ -113,7 +115,8 @@ def mae_last_fraction(
     Args:
         predictions: ``(T,)`` predictions, one per state.
         returns: ``(T,)`` realised returns; NaN (incomplete) ones are not scored.
-        fraction: Share of the stream, at its end, that is scored, in (0, 1].
+        fraction: Share of the states with known returns, at the end, that is scored, in
+            (0, 1].
         span: If given, the error is divided by it (the cumulant's range, see
             :func:`signal_range`), giving an error comparable across signals.
 
@@ -128,14 +131,12 @@ def mae_last_fraction(
         raise ValueError(f"fraction must lie in (0, 1], got {fraction}")
     if span is not None and not span > 0:
         raise ValueError(f"span must be > 0, got {span}")
-    start = p.size - math.ceil(fraction * p.size)
-    p, r = p[start:], r[start:]
     known = ~np.isnan(r)
     if not known.any():
-        raise ValueError(
-            "returns: no complete realised return in the scored window (stream too short)"
-        )
+        raise ValueError("returns: no complete realised return to score (stream too short)")
     p, r = p[known], r[known]
+    start = p.size - math.ceil(fraction * p.size)
+    p, r = p[start:], r[start:]
     if not np.isfinite(p).all():
         return math.inf
     mae = float(np.mean(np.abs(p - r)))

@@ -42,13 +42,15 @@ def test_mae_scores_the_last_fraction_of_complete_returns():
     c = rng.normal(size=n)
     r = realised_return(c, 0.9)
     p = np.nan_to_num(r) + 0.25
-    p[: n - 500] += 100.0  # errors outside the last 10% do not count
+    known = n - 197  # complete returns at gamma = 0.9, tol = 1e-9
+    p[: known - math.ceil(0.1 * known)] += 100.0  # errors before the last 10% do not count
     assert mae_last_fraction(p, r, 0.1) == pytest.approx(0.25)
     span = signal_range(c)
     assert span == pytest.approx(c.max() - c.min())
     assert mae_last_fraction(p, r, 0.1, span=span) == pytest.approx(0.25 / span)
-    p[-300] = np.nan
-    p[n - 400] = np.nan
+    p[-100] = np.nan  # an incomplete return: not scored
+    assert mae_last_fraction(p, r, 0.1) == pytest.approx(0.25)
+    p[known - 10] = np.nan
     assert mae_last_fraction(p, r, 0.1) == math.inf
 
 
@@ -59,6 +61,7 @@ def test_metric_input_errors_name_the_argument():
         mae_last_fraction(np.zeros(10), np.zeros(9))
     with pytest.raises(ValueError, match="complete"):
         mae_last_fraction(np.zeros(100), realised_return(np.zeros(100), 0.9))
+    assert mae_last_fraction(np.ones(300), realised_return(np.zeros(300), 0.9)) == 1.0
     with pytest.raises(ValueError, match="gamma"):
         realised_return(np.zeros(5), 1.1)
     with pytest.raises(ValueError, match="cumulants"):
