@@ -1,10 +1,11 @@
 """Figures and tables of a finished sweep, drawn from ``DIR/results.parquet`` (seaborn).
 
 * ``fig4.png``: the paper's Fig. 4. Top: MAE on the last 10% of the stream against the
-  number of features (log x), one line per representation x dims, the mean and its standard
-  error over prototype seeds, streams (and, for tile coding, the tile/tiling configurations
-  with that many features). Bottom: median time per online step against features (log-log),
-  with the 100 ms line.
+  number of features (log x), one line per representation x dims: at each feature count the
+  configuration with the lowest mean MAE (for tile coding, the best tiles x tilings for that
+  memory size, selected on these same runs; SKC has one configuration per size), its mean
+  and standard error over prototype seeds and streams. Bottom: median time per online step
+  of every run against features (log-log), mean and standard error, with the 100 ms line.
 * ``prediction_trace.png``: predicted and realised return of the cumulant over the end of a
   stream, for the best configuration of each representation at the highest dimension.
 * ``table1.md`` / ``table1.csv``: Table I, the largest number of features whose step fits in
@@ -49,6 +50,19 @@ _NAMES = {"tc": "TC", "skc": "SKC", "skc_real": "real-valued SKC", "kanerva": "K
 # prototype coordinate (SKC stores prototypes compactly): a cap on what can be held in RAM.
 _LEARNER_BYTES_PER_FEATURE = 32
 _PROTOTYPE_BYTES_PER_DIM = 8
+
+
+_CONFIG_COLUMNS = ("representation", "dims", "tiles", "tilings", "memory", "prototypes", "eta")
+_CONFIG_COLUMNS += ("radius",)
+
+
+def _best_per_size(ok: pd.DataFrame) -> pd.DataFrame:
+    """The runs of the lowest-mean-MAE configuration at each representation x dims x size."""
+    rows = ok[list(_CONFIG_COLUMNS)].itertuples(index=False, name=None)
+    key = pd.Series([str(row) for row in rows], index=ok.index)
+    mean = key.map(ok.groupby(key)["mae"].mean())
+    best = mean.groupby([ok["representation"], ok["dims"], ok["n_features"]]).idxmin()
+    return ok[key.isin(set(key[best]))]
 
 
 def _ok(results: pd.DataFrame) -> pd.DataFrame:
@@ -119,8 +133,7 @@ def best_table(results: pd.DataFrame) -> pd.DataFrame:
         One row per representation x dims with the configuration, its feature count, MAE
         mean and standard error over seeds and streams, step time, and diverged-run count.
     """
-    config_cols = ["representation", "dims", "tiles", "tilings", "memory", "prototypes", "eta"]
-    config_cols += ["radius"]
+    config_cols = list(_CONFIG_COLUMNS)
     ok = _ok(results)
     stats = (
         ok.groupby(config_cols, dropna=False)
@@ -145,10 +158,10 @@ def _fig4(results: pd.DataFrame, path: Path, title: str) -> None:
     fig = Figure(figsize=(8, 9), layout="constrained")
     top, bottom = fig.subplots(2, 1, sharex=True)
     style = {"hue": "coder", "style": "dims", "markers": True, "dashes": False}
-    sns.lineplot(data=ok, x="n_features", y="mae", errorbar="se", ax=top, **style)
+    sns.lineplot(data=_best_per_size(ok), x="n_features", y="mae", errorbar="se", ax=top, **style)
     sns.lineplot(data=ok, x="n_features", y="step_ms", errorbar="se", ax=bottom, **style)
     top.set_xscale("log")
-    top.set_ylabel(f"MAE, last 10% ({ok['cumulant'].iloc[0]}, rad)")
+    top.set_ylabel(f"MAE, last 10% (return of {ok['cumulant'].iloc[0]})")
     top.set_title(f"{title}: prediction error and time per step")
     bottom.set_yscale("log")
     bottom.axhline(STEP_BUDGET_US / 1e3, color="tab:blue", linestyle="--", label="100 ms")

@@ -221,6 +221,11 @@ def run_experiment(
     _check_fingerprint(out, config)
     specs = expand(config)
     seeds = list(config.streams.seeds)
+    if progress:
+        print(
+            f"streams: {len(seeds)} x {config.streams.trials} trials (simulated once, cached)",
+            file=sys.stderr,
+        )
     paths = simulate_streams(
         seeds, config.streams.trials, Path(streams_dir or out / "streams"), jobs=jobs
     )
