@@ -93,21 +93,18 @@ def _check_fingerprint(out: Path, config: ExperimentConfig) -> None:
 
 
 def _check_stream_lengths(config: ExperimentConfig, streams: dict[int, Path]) -> None:
-    """Every stream must have complete realised returns in its scored window."""
-    import math
-
+    """Every stream must hold complete realised returns to score (see :mod:`agents.returns`)."""
     import pyarrow.parquet as pq
 
     from agents import complete_returns
 
-    fraction = config.run.eval_fraction
     for seed, path in streams.items():
         n = pq.read_metadata(path).num_rows
-        if not complete_returns(config.gvf.gamma, n)[n - math.ceil(fraction * n) :].any():
+        if not complete_returns(config.gvf.gamma, n).any():
             raise ValueError(
                 f"[streams].trials: {config.streams.trials} trials give {n} steps (stream "
-                f"{seed}), too few for a complete return in the last {fraction:g} at gamma "
-                f"{config.gvf.gamma:g}; use more trials"
+                f"{seed}), too few for any complete return at gamma {config.gvf.gamma:g}; "
+                "use more trials"
             )
 
 

@@ -9,8 +9,9 @@ How a run is measured:
 * Learning: the whole stream is encoded with the coder's batch form and learned with the
   learner's compiled ``run`` (identical to stepping, see :mod:`agents`). The MAE between the
   predictions and the realised return ``G_t = C_{t+1} + gamma C_{t+2} + ...`` is taken over
-  the last ``eval_fraction`` of the stream (the paper's metric; returns still incomplete at
-  the stream's end are not scored, see :mod:`agents.returns`), raw and divided by the range
+  the last ``eval_fraction`` of the stream (the paper's metric: the last 10% of the states
+  whose return is complete, the ~200 at the very end being incomplete, see
+  :func:`agents.mae_last_fraction`), raw and divided by the range
   of the realised return over the stream (``mae_normalised``: a fraction of the range of
   what is predicted). A learner that diverges is flagged (``diverged``,
   ``diverged_at``) and its MAE is ``inf``; it does not stop the sweep.

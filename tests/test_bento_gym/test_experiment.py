@@ -36,7 +36,7 @@ def ends(values):
 def tiny(config):
     """The config on a tiny budget: one 7-trial stream, the ends of every sweep list.
 
-    7 trials is about the shortest stream whose last 10% holds complete realised returns.
+    7 trials (about 2300 steps) leave ~200 complete returns in the scored last 10%.
     """
     sweeps = {}
     for name in ("tile_coding", "selective_kanerva", "kanerva"):
@@ -88,8 +88,8 @@ def test_run_task_metrics_are_what_they_claim(stream):
     complete = 0.9 ** (len(c) - 1 - np.arange(len(c))) <= 1e-9
     np.testing.assert_array_equal(np.isfinite(log["realised_return"]), complete)
     np.testing.assert_allclose(log["realised_return"][complete], g[complete], rtol=1e-12)
-    tail = log.iloc[len(log) - math.ceil(0.1 * len(log)) :]
-    tail = tail[np.isfinite(tail["realised_return"])]
+    known = log[complete]  # the paper's last 10%, of the states whose return is known
+    tail = known.iloc[len(known) - math.ceil(0.1 * len(known)) :]
     mae = np.mean(np.abs(tail["prediction"] - tail["realised_return"]))
     assert row["mae"] == pytest.approx(mae, rel=1e-12)
     span = np.ptp(g[complete])
