@@ -87,7 +87,7 @@
 
     <!-- Shoulder origin 6.99 cm below the extender [KIN]. -->
     <body name="shoulder_link" pos="0.12 0 0.2501">
-      <joint name="shoulder" class="mx64" axis="0 0 1" range="-1.5647 1.5723"/>
+      <joint name="shoulder" class="mx64" axis="0 0 1" range="-1.564660 1.572330"/>
       <!-- Rotating half of the 196 g slewing bearing [BOM, EST: half rotates]. -->
       <geom name="bearing" type="cylinder" pos="0 0 0.005" size="0.04 0.005" mass="0.098"/>
       <!-- Upper-arm bracket, 31 g [BOM]. -->
@@ -98,7 +98,7 @@
 
       <!-- Shoulder to elbow (2.9, 0, 12.503) cm [KIN]. -->
       <body name="forearm" pos="0.029 0 0.12503">
-        <joint name="elbow" class="mx106" axis="0 1 0" range="-0.4050 0.8007"/>
+        <joint name="elbow" class="mx106" axis="0 1 0" range="-0.404971 0.800738"/>
         <!-- Printed forearm tube 43 g and two brackets 2 x 31 g [BOM, EST: heaviest parts]. -->
         <geom name="forearm_tube" type="capsule" fromto="0.02 0 0 0.13 0 0" size="0.018"
               mass="0.043"/>
@@ -110,7 +110,7 @@
 
         <!-- Elbow to forearm (15.123, 0, -0.225) cm [KIN]. -->
         <body name="wrist_rotation_link" pos="0.15123 0 -0.00225">
-          <joint name="wrist_rotation" class="mx28" axis="1 0 0" range="-1.5647 1.5723"/>
+          <joint name="wrist_rotation" class="mx28" axis="1 0 0" range="-1.564660 1.572330"/>
           <!-- Bracket 20 g [BOM] and the wrist-flexion MX-28 (77 g [EM]). -->
           <geom name="wrist_bracket" type="box" pos="0.02 0 0" size="0.02 0.02 0.02" mass="0.020"/>
           <geom name="wrist_flexion_servo" class="servo" pos="0.035 0 0" size="0.0178 0.025 0.0178"
@@ -118,7 +118,7 @@
 
           <!-- Forearm to wrist (4.38, 0, 0.065) cm [KIN]. -->
           <body name="hand" pos="0.0438 0 0.00065">
-            <joint name="wrist_flexion" class="mx28" axis="0 1 0" range="-1.9297 1.9635"/>
+            <joint name="wrist_flexion" class="mx28" axis="0 1 0" range="-1.929748 1.963495"/>
             <!-- Hand shell 30 g [BOM] and the gripper MX-28 (77 g [EM]). -->
             <geom name="hand_shell" type="box" pos="0.04 0 0" size="0.04 0.022 0.02"
                   mass="0.030"/>
@@ -137,7 +137,7 @@
             <!-- Moving chopstick, hinged 3 cm beside the fixed one [EST]; at 0 rad its tip meets
                  the fixed chopstick's tip. -->
             <body name="chopstick" pos="0.0843 0.03 0.0007" euler="0 0 -0.2637">
-              <joint name="gripper" class="mx28" axis="0 0 1" range="-0.1841 1.1535"/>
+              <joint name="gripper" class="mx28" axis="0 0 1" range="-0.184078 1.153554"/>
               <geom name="moving_chopstick" type="capsule" fromto="0 0 0 0.1085 0 0" size="0.004"
                     mass="0.006"/>
               <!-- Angled on its chopstick so that at 0.62 rad (GRIP_CONTACT in arm.py) it lies
@@ -195,12 +195,12 @@
 
   <actuator>
     <!-- Dynamixel position control: goal position in, torque limited to the stall torque. -->
-    <position name="shoulder" class="mx64" joint="shoulder" ctrlrange="-1.5647 1.5723"/>
-    <position name="elbow" class="mx106" joint="elbow" ctrlrange="-0.4050 0.8007"/>
+    <position name="shoulder" class="mx64" joint="shoulder" ctrlrange="-1.564660 1.572330"/>
+    <position name="elbow" class="mx106" joint="elbow" ctrlrange="-0.404971 0.800738"/>
     <position name="wrist_rotation" class="mx28" joint="wrist_rotation"
-              ctrlrange="-1.5647 1.5723"/>
-    <position name="wrist_flexion" class="mx28" joint="wrist_flexion" ctrlrange="-1.9297 1.9635"/>
-    <position name="gripper" class="mx28" joint="gripper" ctrlrange="-0.1841 1.1535"/>
+              ctrlrange="-1.564660 1.572330"/>
+    <position name="wrist_flexion" class="mx28" joint="wrist_flexion" ctrlrange="-1.929748 1.963495"/>
+    <position name="gripper" class="mx28" joint="gripper" ctrlrange="-0.184078 1.153554"/>
   </actuator>
 
   <!-- Contact on each chopstick pad: the env's grasp detection (not a Bento Arm sensor). -->

@@ -227,6 +227,7 @@ class SortingEnv(MujocoEnv, EzPickle):
         self._sensors.reset()
         self._start_trial(0)
         self._next_trial = False
+        self._ended = False
         self._read_sensors()
         return self._get_obs()
 
@@ -237,6 +238,8 @@ class SortingEnv(MujocoEnv, EzPickle):
             raise ValueError(f"action must have shape (5,), got {action.shape}")
         if not np.isfinite(action).all():
             raise ValueError(f"action must be finite, got {action}")
+        if self._ended:
+            raise RuntimeError("the session has ended (truncated): call reset() first")
         if self._next_trial:
             self._start_trial(self.trial + 1)
             self._next_trial = False
@@ -249,6 +252,7 @@ class SortingEnv(MujocoEnv, EzPickle):
         ended = self._advance_phase()
         truncated = ended and self.trial == self.n_trials - 1
         self._next_trial = ended and not truncated
+        self._ended = truncated
         self._read_sensors()
         if self.render_mode == "human":
             self.render()
