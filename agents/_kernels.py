@@ -92,6 +92,16 @@ def _sync(rec, hist, row, k_now, n_col, flush):
 
 
 @numba.njit(cache=True)
+def _dot(rec, g, a_g, idx, val):
+    """Column ``g`` of theta dotted with the (synced) features ``idx``/``val``."""
+    total = 0.0
+    for j in range(idx.shape[0]):
+        i = idx[j]
+        total += (rec[i, 2 + g] + rec[i, 0] * a_g) * _val(val, j)
+    return total
+
+
+@numba.njit(cache=True)
 def _new_epoch(hist, st, it, n_col):
     """Close the current epoch: record its scale and accumulators, restart at s = 1, A = 0."""
     k_now = it[CNT, K]
@@ -107,11 +117,7 @@ def _new_epoch(hist, st, it, n_col):
 def _predict(rec, st, it, idx, val, n_col, out):
     """Each column's prediction for (synced) ``idx``; flags divergence, writes ``out``."""
     for g in range(n_col):
-        a_g = st[A, g]
-        v = 0.0
-        for j in range(idx.shape[0]):
-            i = idx[j]
-            v += (rec[i, 2 + g] + rec[i, 0] * a_g) * _val(val, j)
+        v = _dot(rec, g, st[A, g], idx, val)
         st[V, g] = v
         if it[CNT, N_CNT + g] < 0 and (
             not np.isfinite(v) or abs(v) > st[SC, DIVF] * (1.0 + st[MAXC, g])
@@ -179,14 +185,10 @@ def _advance(rec, hist, st, it, idx, val, c, gamma, out):
             _sync(rec, hist, cidx[j], it[CNT, K], n_col, flush)
     s = st[SC, S]
     k_now = it[CNT, K]
-    for g in range(n_col):
-        st[VNEXT, g] = 0.0
     for j in range(idx.shape[0]):
-        i = idx[j]
-        _sync(rec, hist, i, k_now, n_col, flush)
-        x = _val(val, j)
-        for g in range(n_col):
-            st[VNEXT, g] += (rec[i, 2 + g] + rec[i, 0] * st[A, g]) * x
+        _sync(rec, hist, idx[j], k_now, n_col, flush)
+    for g in range(n_col):
+        st[VNEXT, g] = _dot(rec, g, st[A, g], idx, val)
     # theta <- theta + (delta + v - v_old) e - alpha (v - v_old) x, with e the updated trace;
     # per column: the A increment (for the e part) and xc (for the x part)
     for g in range(n_col):
@@ -203,13 +205,21 @@ def _advance(rec, hist, st, it, idx, val, c, gamma, out):
     # e <- e + alpha (1 - gamma lam e.x) x, keeping theta unchanged (theta_tilde -= d A),
     # fused with the x part of the theta update
     a = alpha * (1.0 - gl * ex) / s
-    for j in range(n_cur):
-        i = cidx[j]
-        x = _val(cval, j)
-        d = a * x
-        rec[i, 0] += d
-        for g in range(n_col):
-            rec[i, 2 + g] -= d * st[A, g] + st[OUT, g] * x
+    if n_col == 1:  # the common case, with its two coefficients kept in registers
+        a_0 = st[A, 0]
+        xc_0 = st[OUT, 0]
+        for j in range(n_cur):
+            i = cidx[j]
+            x = _val(cval, j)
+            rec[i, 0] += a * x
+            rec[i, 2] -= (a * a_0 + xc_0) * x
+    else:
+        for j in range(n_cur):
+            i = cidx[j]
+            x = _val(cval, j)
+            rec[i, 0] += a * x
+            for g in range(n_col):
+                rec[i, 2 + g] -= (a * st[A, g] + st[OUT, g]) * x
     for g in range(n_col):
         if it[CNT, N_CNT + g] < 0:
             st[A, g] += st[V, g]
