@@ -298,7 +298,12 @@ class SharedTraceTD:
             The next state's predictions under the updated weights, shape (n_outputs,);
             NaN for outputs that have diverged (see :attr:`diverged`).
         """
-        self._st[kn.CUM, : self._g] = cumulants
+        try:
+            self._st[kn.CUM, : self._g] = cumulants
+        except (TypeError, ValueError):
+            raise ValueError(
+                f"cumulants must be {self._g} real number(s), got {cumulants!r}"
+            ) from None
         self._learn(gamma, indices, values)
         return self._st[kn.OUT, : self._g].copy()
 
@@ -495,7 +500,10 @@ class TrueOnlineTD:
             The next state's prediction under the updated weights (NaN once diverged).
         """
         core = self._core
-        core._st[kn.CUM, 0] = cumulant
+        try:
+            core._st[kn.CUM, 0] = cumulant
+        except (TypeError, ValueError):
+            raise ValueError(f"cumulant must be a real number, got {cumulant!r}") from None
         core._learn(gamma, indices, values)
         return float(core._st[kn.OUT, 0])
 

@@ -225,6 +225,10 @@ def test_bad_inputs_raise_value_errors_naming_them():
         learner.step(0.0, 1.5, [1])
     with pytest.raises(ValueError, match="cumulant"):
         learner.step(float("nan"), 0.9, [1])
+    with pytest.raises(ValueError, match="cumulant"):
+        learner.step("high", 0.9, [1])
+    with pytest.raises(ValueError, match="cumulants"):
+        SharedTraceTD(10, 0.1, 0.9, 2).step([1.0, 2.0, 3.0], 0.9, [1])
     with pytest.raises(TypeError, match="indices"):
         learner.step(0.0, 0.9, [1.5])
     with pytest.raises(ValueError, match="values"):
