@@ -48,6 +48,13 @@ def evaluate(result: dict) -> list[dict]:
                     True,
                 )
             )
+    simulation = result.get("simulation")
+    if simulation is not None:
+        out.append(
+            _target(
+                "simulated stream, x real time", simulation["speed_x"], simulation["target_x"], True
+            )
+        )
     return out
 
 

@@ -14,7 +14,6 @@ import importlib
 import json
 import os
 import platform
-import sys
 import time
 from pathlib import Path
 
@@ -84,7 +83,6 @@ def _meta(quick: bool, sections: list[str]) -> dict:
         "started": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
         "cpu": cpu,
         "cpus_on_machine": os.cpu_count(),
-        "affinity": sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None,
         "numba_threads": numba.get_num_threads(),
         "python": platform.python_version(),
         "numpy": numpy.__version__,
@@ -96,18 +94,18 @@ def _meta(quick: bool, sections: list[str]) -> dict:
 def main(args: argparse.Namespace) -> int:
     """Run the chosen benchmarks, print their tables, write the JSON and the figure."""
     from bento_gym.bench import targets
-    from bento_gym.bench.timing import pin_to_one_core
+    from bento_gym.bench.timing import one_core
 
-    pin_to_one_core()
     started = time.perf_counter()
-    result: dict = {"meta": _meta(args.quick, args.only)}
-    for name in args.only:
-        module = importlib.import_module(f"bento_gym.bench.{name}")
-        if name == "table1" and args.memory_gib is not None:
-            result[name] = module.run(args.quick, memory_bytes=int(args.memory_gib * 2**30))
-        else:
-            result[name] = module.run(args.quick)
-        print(module.report(result[name]), end="\n\n", flush=True)
+    with one_core() as core:
+        result: dict = {"meta": {**_meta(args.quick, args.only), "core": core}}
+        for name in args.only:
+            module = importlib.import_module(f"bento_gym.bench.{name}")
+            if name == "table1" and args.memory_gib is not None:
+                result[name] = module.run(args.quick, memory_bytes=int(args.memory_gib * 2**30))
+            else:
+                result[name] = module.run(args.quick)
+            print(module.report(result[name]), end="\n\n", flush=True)
     result["targets"] = targets.evaluate(result)
     print(targets.report(result["targets"]), flush=True)
 
@@ -125,10 +123,7 @@ def main(args: argparse.Namespace) -> int:
         partial.write_text(json.dumps(result, indent=1, allow_nan=False) + "\n")
         partial.replace(args.json)
         print(f"json: {args.json}")
-    if result["meta"]["load_average_start"][0] > 1.0:
-        print(
-            "note: measured under load (1-min load average "
-            f"{result['meta']['load_average_start'][0]:.2f}); numbers are noisy",
-            file=sys.stderr,
-        )
+    load = result["meta"]["load_average_start"][0]
+    if load > 1.0:
+        print(f"note: measured under load (1-min load average {load:.2f}); numbers are noisy")
     return 0

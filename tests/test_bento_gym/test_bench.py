@@ -4,12 +4,14 @@ Speed is never asserted here; only structure, consistency and the search's bookk
 """
 
 import json
+import os
 
+import numba
 import numpy as np
 import pytest
 
 from bento_gym import cli
-from bento_gym.bench import latency, scaling, table1, targets, workloads
+from bento_gym.bench import latency, scaling, table1, targets, timing, workloads
 from bento_gym.commands.bench import SECTIONS
 
 OWN_SECTIONS = "table1,latency,coders,scaling"
@@ -18,7 +20,9 @@ OWN_SECTIONS = "table1,latency,coders,scaling"
 @pytest.fixture(scope="module")
 def bench_json(tmp_path_factory):
     out = tmp_path_factory.mktemp("bench") / "bench.json"
+    allowed = os.sched_getaffinity(0)
     assert cli.main(["bench", "--quick", "--only", OWN_SECTIONS, "--json", str(out)]) == 0
+    assert os.sched_getaffinity(0) == allowed  # the command unpins when it is done
     return out, json.loads(out.read_text())
 
 
@@ -33,6 +37,7 @@ def test_json_has_every_requested_section_and_meta(bench_json):
     assert set(result) == {*OWN_SECTIONS.split(","), "targets", "meta"}
     assert result["meta"]["quick"] is True
     assert result["meta"]["numba_threads"] == 1
+    assert result["meta"]["core"] in os.sched_getaffinity(0)
     assert result["meta"]["seconds"] > 0
 
 
@@ -245,3 +250,22 @@ def test_setting_rejects_bad_values():
         workloads.Setting("rbf", 2, 10)
     with pytest.raises(ValueError, match="dims"):
         workloads.Setting("tc", 0, 10)
+
+
+def test_one_core_pins_to_an_allowed_core_and_restores():
+    allowed, threads = os.sched_getaffinity(0), numba.get_num_threads()
+    with timing.one_core() as core:
+        assert core in allowed and os.sched_getaffinity(0) == {core}
+        assert numba.get_num_threads() == 1
+        assert timing.pin_to_one_core() == core  # pinning again keeps the core
+    assert os.sched_getaffinity(0) == allowed and numba.get_num_threads() == threads
+
+
+def test_summarize_and_sample():
+    summary = timing.summarize_ns(np.array([1000, 2000, 3000, 4000, 100000]))
+    assert summary == {"median_us": 3.0, "p99_us": pytest.approx(96.16), "max_us": 100.0, "n": 5}
+    calls = []
+    samples = timing.sample_ns(lambda: calls.append(1), n=7, warmup=3)
+    assert len(calls) == 10 and samples.shape == (7,) and (samples >= 0).all()
+    with pytest.raises(ValueError, match="n must be"):
+        timing.sample_ns(lambda: None, n=0)
