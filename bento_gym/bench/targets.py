@@ -48,6 +48,10 @@ def evaluate(result: dict) -> list[dict]:
                     True,
                 )
             )
+    learner = result.get("learner", {}).get("target", {})
+    if "median_us" in learner:
+        what = f"learner step, {learner['n_features']:.0e} features, {learner['active']} active, us"
+        out.append(_target(what, learner["median_us"], learner["limit_us"], False))
     simulation = result.get("simulation")
     if simulation is not None:
         out.append(

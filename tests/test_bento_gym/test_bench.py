@@ -269,3 +269,56 @@ def test_summarize_and_sample():
     assert len(calls) == 10 and samples.shape == (7,) and (samples >= 0).all()
     with pytest.raises(ValueError, match="n must be"):
         timing.sample_ns(lambda: None, n=0)
+
+
+def test_targets_compare_each_measurement_with_its_goal():
+    result = {
+        "table1": [
+            {"representation": "skc", "dims": 2, "ratio": 1000.0, "bound": "time"},
+            {"representation": "skc", "dims": 12, "ratio": 999.0, "bound": "memory"},
+            {"representation": "tc", "dims": 8, "ratio": 5.0, "bound": "time"},
+        ],
+        "latency": {
+            "rows": [
+                {
+                    "representation": "skc",
+                    "dims": 12,
+                    "n_features": 8000,
+                    "step": {"median_us": 10.0, "p99_us": 25.0},
+                }
+            ]
+        },
+        "coders": {
+            "rows": [
+                {
+                    "name": "x",
+                    "peer": "p",
+                    "ours": {"median_us": 1.0},
+                    "speedup": 2.5,
+                    "target_us": 1.5,
+                    "target_speedup": 3.0,
+                },
+                {
+                    "name": "y",
+                    "peer": "q",
+                    "ours": {"median_us": 1.0},
+                    "speedup": None,
+                    "target_speedup": 3.0,
+                },
+            ]
+        },
+        "learner": {"target": {"n_features": 10**6, "active": 32, "limit_us": 3.0}},
+        "simulation": {"speed_x": 150.0, "target_x": 100.0},
+    }
+    met = {t["target"]: t["met"] for t in targets.evaluate(result)}
+    assert met == {
+        "Table I skc 2-D: x paper": True,
+        "Table I skc 12-D: x paper": False,
+        "Table I tc 8-D: memory-bound (1 = yes)": False,
+        "12-D SKC K=8000 step median us": True,
+        "12-D SKC K=8000 step p99 / median": False,
+        "x encode median us": True,
+        "x vs p speed-up": False,
+        "simulated stream, x real time": True,
+    }  # no learner median (a quick run) and no peer result: those targets are left out
+    assert "MISSED" in targets.report(targets.evaluate(result))
