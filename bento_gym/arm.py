@@ -36,11 +36,11 @@ __all__ = [
 
 MODEL_PATH: Path = Path(__file__).resolve().parent / "assets" / "bento_arm.xml"
 # Bumped whenever the model, sensors or operator change what a stream contains (stream cache key).
-MODEL_VERSION: str = "bento-arm-sim-1"
+MODEL_VERSION: str = "bento-arm-sim-2"
 
 # Control at exactly 30 Hz, the rate the Bento Arm software reads its servos: the MJCF's
 # timestep times FRAME_SKIP substeps (a test checks the two agree).
-FRAME_SKIP: int = 15
+FRAME_SKIP: int = 10
 CONTROL_HZ: int = 30
 TICK: float = 2.0 * np.pi / 4096.0  # 12-bit absolute encoder [EM]
 VELOCITY_UNIT: float = 0.114 * 2.0 * np.pi / 60.0  # Present Speed: 0.114 rpm per unit [EM]

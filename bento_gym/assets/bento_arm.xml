@@ -19,13 +19,13 @@
 -->
 <mujoco model="bento_arm">
   <compiler angle="radian" autolimits="true"/>
-  <!-- 1/450 s x 15 substeps (FRAME_SKIP in arm.py) = exactly 30 Hz control, the rate the Bento
-       Arm software reads its servos [EST: speed/accuracy trade-off for >= 100x real time; all
-       trials also succeed at 1/600 s and 1/300 s]. Elliptic cones let the chopstick pads hold
+  <!-- 1/300 s x 10 substeps (FRAME_SKIP in arm.py) = exactly 30 Hz control, the rate the Bento
+       Arm software reads its servos [EST: speed/accuracy trade-off for >= 100x real time; the
+       trials succeed alike at 1/450 s and 1/600 s, and the loads agree to 0.002]. Elliptic cones let the chopstick pads hold
        the object by friction; impratio 10 (as in Fetch) made a box dropped into a bin bounce
        out at 100+ rad/s here, so it stays at 1. Newton converges in a few iterations here;
        the caps only bound the worst step. -->
-  <option timestep="0.0022222222222222222" integrator="implicitfast" cone="elliptic"
+  <option timestep="0.0033333333333333335" integrator="implicitfast" cone="elliptic"
           impratio="1" iterations="10" ls_iterations="5">
     <flag warmstart="enable"/>
   </option>

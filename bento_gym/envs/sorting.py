@@ -60,7 +60,7 @@ class SortingEnv(MujocoEnv, EzPickle):
     """The Bento Arm sorting three objects by weight into three bins (Travnik & Pilarski 2017).
 
     One episode is one session of ``n_trials`` shuffled trials; it is truncated at the end of
-    the last trial and never terminates. Control runs at 30 Hz (1/450 s x 15 substeps).
+    the last trial and never terminates. Control runs at 30 Hz (1/300 s x 10 substeps).
 
     ===========  =======================  ================================================
     space        shape, dtype             content

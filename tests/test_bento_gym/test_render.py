@@ -6,10 +6,10 @@ from bento_gym.commands.render import render_trials
 
 
 def test_render_writes_a_gif_of_a_trial(tmp_path):
-    path = render_trials(tmp_path / "trial.gif", seed=0, trials=1, fps=5, width=64, height=48)
+    path = render_trials(tmp_path / "trial.gif", seed=0, trials=1, fps=2, width=64, height=48)
     frames = iio.imread(path)
     assert frames.shape[1:] == (48, 64, 3)
-    assert 45 <= len(frames) <= 70  # a ~10-12 s trial at 5 frames per second
+    assert 18 <= len(frames) <= 28  # a ~10-12 s trial at 2 frames per second
     assert frames[0].std() > 5 and abs(frames[0].astype(int) - frames[len(frames) // 2]).mean() > 0
 
 
