@@ -1,10 +1,12 @@
 """Numba kernels of Kanerva and selective Kanerva coding.
 
-Prototypes are stored as float32 in a (d, K) structure-of-arrays layout and streamed once per
-observation in blocks. A squared distance is accumulated over the dimensions in order
-0, 1, ..., d-1 (``acc = 0; acc += (p_j - u_j) ** 2``) in the floating type of the scratch
-buffers: float64 (``p_j`` converted exactly) or float32 (``u`` rounded to float32 first). A
-reference that does the same operations in the same order ranks identically.
+Prototypes are stored as float32 in a blocked structure-of-arrays layout (n_blocks, d, B):
+block ``b`` holds prototypes ``b * B ... b * B + B - 1`` one dimension after the other, so one
+observation streams through the whole array once, sequentially. A squared distance is
+accumulated over the dimensions in order 0, 1, ..., d-1 (``acc = 0; acc += (p_j - u_j) ** 2``)
+in the floating type of the scratch buffers: float64 (``p_j`` converted exactly) or float32
+(``u`` rounded to float32 first). A reference doing the same operations in the same order
+ranks identically.
 
 Selection of the ``c`` nearest (ties broken by the lower prototype index) is exact and
 allocation-free:
@@ -24,7 +26,8 @@ Scratch layouts (allocated once by the coder):
 - ``fparams`` float64 (2, d): rows ``low`` and ``1 / (high - low)``.
 - ``fbuf`` float64 or float32: ``[u (d) | block (n_block) | sample (S) | work (max(S, cap)) |
   cand (cap) | dist (c) | tmp (c)]``; ``ibuf`` int64: ``[cand_index (cap) | tmp (c)]``;
-  ``full`` (K,) of the ``fbuf`` type, for the exact path.
+  ``full`` (K,) of the ``fbuf`` type, for the exact path (its length is K: the blocked
+  prototype array is padded).
 """
 
 from __future__ import annotations
@@ -61,8 +64,8 @@ def _scale_unit(x, fparams, u):  # pragma: no cover - compiled
 
 
 @njit(cache=CACHE, fastmath=FASTMATH)
-def _sqdist_block(protos, u, start, stop, out):  # pragma: no cover - compiled
-    """``out[i - start]`` = squared distance from ``u`` to prototype ``i`` in [start, stop).
+def _sqdist_rows(rows, u, start, stop, out):  # pragma: no cover - compiled
+    """``out[i - start]`` = squared distance from ``u`` to column ``i`` of ``rows`` (d, B).
 
     The arithmetic type is that of ``u`` and ``out`` (float64, or float32 for speed); the
     dimensions are summed in order, four per pass over the block to save loads and stores.
@@ -74,10 +77,10 @@ def _sqdist_block(protos, u, start, stop, out):  # pragma: no cover - compiled
     j = 0
     while j + 4 <= d:
         u0, u1, u2, u3 = u[j], u[j + 1], u[j + 2], u[j + 3]
-        r0 = protos[j, start:stop]
-        r1 = protos[j + 1, start:stop]
-        r2 = protos[j + 2, start:stop]
-        r3 = protos[j + 3, start:stop]
+        r0 = rows[j, start:stop]
+        r1 = rows[j + 1, start:stop]
+        r2 = rows[j + 2, start:stop]
+        r3 = rows[j + 3, start:stop]
         for i in range(n):
             acc = out[i]
             a = r0[i] - u0
@@ -92,11 +95,24 @@ def _sqdist_block(protos, u, start, stop, out):  # pragma: no cover - compiled
         j += 4
     while j < d:
         uj = u[j]
-        r0 = protos[j, start:stop]
+        r0 = rows[j, start:stop]
         for i in range(n):
             a = r0[i] - uj
             out[i] += a * a
         j += 1
+
+
+@njit(cache=CACHE, fastmath=FASTMATH)
+def _sqdist_block(protos, u, start, stop, out):  # pragma: no cover - compiled
+    """``out[i - start]`` = squared distance from ``u`` to prototype ``i`` in [start, stop)."""
+    B = protos.shape[2]
+    pos = start
+    while pos < stop:
+        b = pos // B
+        lo = pos - b * B
+        hi = min(B, lo + stop - pos)
+        _sqdist_rows(protos[b], u, lo, hi, out[pos - start :])
+        pos += hi - lo
 
 
 @njit(cache=CACHE)
@@ -213,8 +229,8 @@ def _kanerva_encode(x, fparams, protos, r2, fbuf, out):  # pragma: no cover - co
     block = fbuf[d:]
     if _scale_unit(x, fparams, u) < 0:
         return -1
-    K = protos.shape[1]
-    B = block.shape[0]
+    K = out.shape[0]
+    B = protos.shape[2]
     count = 0
     for start in range(0, K, B):
         stop = min(start + B, K)
@@ -336,14 +352,15 @@ def _emit(dist, index, m, c, kth, out_idx, out_d):  # pragma: no cover - compile
 
 @njit(cache=CACHE, fastmath=FASTMATH)
 def _skc_encode(
-    x, fparams, protos, c, n_block, n_sample, rank, cap, real, fbuf, ibuf, full, out
+    x, fparams, protos, c, n_sample, rank, cap, real, fbuf, ibuf, full, out
 ):  # pragma: no cover - compiled
     """Write the c nearest prototypes into ``out`` (index order; (distance, index) if real).
 
     Returns 0, 1 when the exact fallback pass was needed, or -1 for a NaN in ``x``.
     """
     d = x.shape[0]
-    K = protos.shape[1]
+    K = full.shape[0]
+    n_block = protos.shape[2]
     n_work = max(n_sample, cap)
     u = fbuf[:d]
     o = d
@@ -394,13 +411,13 @@ def _skc_encode(
 
 @njit(cache=CACHE, fastmath=FASTMATH)
 def _skc_batch(
-    X, fparams, protos, c, n_block, n_sample, rank, cap, real, fbuf, ibuf, full, out
+    X, fparams, protos, c, n_sample, rank, cap, real, fbuf, ibuf, full, out
 ):  # pragma: no cover - compiled
     """Encode each row of ``X`` into ``out[r]``; return the number of exact fallback passes."""
     fallbacks = 0
     for r in range(X.shape[0]):
         status = _skc_encode(
-            X[r], fparams, protos, c, n_block, n_sample, rank, cap, real, fbuf, ibuf, full, out[r]
+            X[r], fparams, protos, c, n_sample, rank, cap, real, fbuf, ibuf, full, out[r]
         )
         if status < 0:
             return -1

@@ -25,8 +25,9 @@ CACHE = not numba.config.BOUNDSCHECK
 """Cache compiled kernels on disk, except under ``NUMBA_BOUNDSCHECK=1``: numba's cache ignores
 that flag and would load the unchecked machine code."""
 
-BLOCK = 512
-"""Prototypes per distance block: the block's float64 distances stay in L1 cache."""
+BLOCK = 4096
+"""Prototypes per storage block: long sequential runs per dimension for the prefetcher, and the
+block's distances still fit in L1/L2 cache."""
 
 SAMPLE_MIN = 512
 """Fewest prototypes in the selective Kanerva threshold sample."""

@@ -2,10 +2,11 @@
 
 Both scale an observation into the unit cube, ``u = clip((x - low) / (high - low), 0, 1)``
 (out-of-range values and +-inf land on the bounds; NaN raises ``ValueError``), and compare it
-with ``K`` prototypes drawn uniformly in that cube:
-``np.random.default_rng(seed).random((d, K), dtype=np.float32)``, stored in that (d, K)
-layout and exposed as the (K, d) view ``prototypes``. Distances are Euclidean, computed in
-float64 from the float32 prototype values (see ``_kanerva_kernels`` for the exact order).
+with ``K`` prototypes drawn uniformly in that cube, ``prototypes =
+np.random.default_rng(seed).random((d, K), dtype=np.float32).T`` (K, d). They are stored in
+blocks of ``config.BLOCK`` prototypes, one dimension after the other, so that an encoding
+streams through memory once. Distances are Euclidean, computed from the float32 prototype
+values in float32 or float64 arithmetic (see ``_kanerva_kernels`` for the exact order).
 """
 
 from __future__ import annotations
@@ -42,8 +43,7 @@ class _PrototypeCoder:
         K = check_int("n_prototypes", n_prototypes)
         self.n_features = K
         self.seed = seed
-        self._protos = _rng(seed).random((d, K), dtype=np.float32)
-        self._protos.flags.writeable = False
+        self._set_prototypes(_rng(seed).random((d, K), dtype=np.float32).T)
         self._fparams = np.ascontiguousarray(np.vstack([self.low, 1.0 / (self.high - self.low)]))
 
     @property
@@ -56,10 +56,21 @@ class _PrototypeCoder:
         """Number of prototypes K (= ``n_features``)."""
         return self.n_features
 
+    def _set_prototypes(self, prototypes: np.ndarray) -> None:
+        """Store (K, d) prototypes in the blocked layout of the kernels, zero-padded."""
+        K, d = prototypes.shape
+        n_blocks = -(-K // BLOCK)
+        blocked = np.zeros((n_blocks, d, BLOCK), dtype=np.float32)
+        for b in range(n_blocks):
+            blocked[b, :, : min(BLOCK, K - b * BLOCK)] = prototypes[b * BLOCK : (b + 1) * BLOCK].T
+        blocked.flags.writeable = False
+        self._protos = blocked
+
     @property
     def prototypes(self) -> np.ndarray:
-        """The (K, d) float32 prototype matrix in the unit cube (a read-only view)."""
-        return self._protos.T
+        """The (K, d) float32 prototype matrix in the unit cube (a new array on every access)."""
+        n_blocks, d, B = self._protos.shape
+        return self._protos.transpose(0, 2, 1).reshape(n_blocks * B, d)[: self.n_features].copy()
 
     def scale(self, x: np.ndarray) -> np.ndarray:
         """The unit-cube point that ``x`` (d,) or a batch (T, d) is compared with."""
@@ -207,7 +218,6 @@ class SelectiveKanervaCoder(_PrototypeCoder):
             self._fparams,
             self._protos,
             self.c,
-            BLOCK,
             self._n_sample,
             self._rank,
             self._cap,
@@ -252,7 +262,6 @@ class SelectiveKanervaCoder(_PrototypeCoder):
             self._fparams,
             self._protos,
             self.c,
-            BLOCK,
             self._n_sample,
             self._rank,
             self._cap,

@@ -59,7 +59,7 @@ def test_float32_ranking_agrees_with_float64_except_near_ties():
 
 def _with_prototypes(coder, prototypes):
     """Replace a coder's prototypes (K, d) to construct ties and unrepresentative samples."""
-    coder._protos = np.ascontiguousarray(np.asarray(prototypes, dtype=np.float32).T)
+    coder._set_prototypes(np.asarray(prototypes, dtype=np.float32))
     return coder
 
 
@@ -134,8 +134,8 @@ def test_same_seed_same_prototypes():
     assert np.array_equal(a.prototypes, expected)
     assert a.prototypes.shape == (500, 3)
     assert ((a.prototypes >= 0) & (a.prototypes < 1)).all()
-    with pytest.raises(ValueError):
-        a.prototypes[0, 0] = 0.5
+    a.prototypes[0, 0] = 0.5  # a copy: the coder's prototypes stay as drawn
+    assert np.array_equal(a.prototypes, expected)
     gen = SelectiveKanervaCoder(np.zeros(3), np.ones(3), 500, 0.1, np.random.default_rng(42))
     assert np.array_equal(gen.prototypes, a.prototypes)
 
