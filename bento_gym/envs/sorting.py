@@ -19,14 +19,7 @@ from gymnasium import spaces
 from gymnasium.envs.mujoco.mujoco_env import MujocoEnv
 from gymnasium.utils import EzPickle
 
-from bento_gym.arm import (
-    BIN_SHOULDER,
-    FRAME_SKIP,
-    HOME,
-    MODEL_PATH,
-    OBJECTS,
-    SERVOS,
-)
+from bento_gym.arm import BIN_SHOULDER, FRAME_SKIP, HOME, MODEL_PATH, OBJECTS, SERVOS
 from bento_gym.sensors import ServoSensors
 from bento_gym.signals import JOINTS, SIGNALS, resolve_sensors, signal_bounds
 
@@ -42,9 +35,9 @@ _HOME_SPEED = 0.2  # rad/s, per joint
 _BIN_HALF_WIDTH = 0.06  # m, inner half width of a bin (see the MJCF)
 
 _DEFAULT_CAMERA = {
-    "distance": 1.3,
-    "azimuth": 215.0,
-    "elevation": -32.0,
+    "distance": 1.15,
+    "azimuth": 170.0,
+    "elevation": -45.0,
     "lookat": (0.3, 0.05, 0.2),
 }
 
@@ -79,8 +72,9 @@ class SortingEnv(MujocoEnv, EzPickle):
     ``"none"`` if outside every bin, ``None`` until it rests).
 
     Actions outside [-1, 1] are clipped to it (as a servo clamps its goal position to its
-    angle limits); a NaN or infinite action raises ``ValueError``. Readings beyond the bounds are
-    clipped to them.
+    angle limits); a NaN or infinite action raises ``ValueError``, and a step after the
+    session's end ``RuntimeError``. Observations beyond the bounds are clipped to them;
+    ``info["signals"]`` holds the readings unclipped.
 
     Args:
         sensors: ``"2d"``, ``"8d"``, ``"12d"``, ``"all"`` or a sequence of signal names.
