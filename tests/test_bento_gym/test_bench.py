@@ -14,14 +14,12 @@ from bento_gym import cli
 from bento_gym.bench import latency, scaling, table1, targets, timing, workloads
 from bento_gym.commands.bench import SECTIONS
 
-OWN_SECTIONS = "table1,latency,coders,scaling"
-
 
 @pytest.fixture(scope="module")
 def bench_json(tmp_path_factory):
     out = tmp_path_factory.mktemp("bench") / "bench.json"
     allowed = os.sched_getaffinity(0)
-    assert cli.main(["bench", "--quick", "--only", OWN_SECTIONS, "--json", str(out)]) == 0
+    assert cli.main(["bench", "--quick", "--json", str(out)]) == 0
     assert os.sched_getaffinity(0) == allowed  # the command unpins when it is done
     return out, json.loads(out.read_text())
 
@@ -32,15 +30,18 @@ def _positive_summary(summary, n=None):
         assert summary["n"] == n
 
 
-def test_json_has_every_requested_section_and_meta(bench_json):
+@pytest.mark.slow  # shares the ~20-50 s quick run of the whole command
+def test_json_has_every_section_and_meta(bench_json):
     _, result = bench_json
-    assert set(result) == {*OWN_SECTIONS.split(","), "targets", "meta"}
+    assert set(result) == {*SECTIONS, "targets", "meta"}
+    assert result["meta"]["sections"] == list(SECTIONS)
     assert result["meta"]["quick"] is True
     assert result["meta"]["numba_threads"] == 1
     assert result["meta"]["core"] in os.sched_getaffinity(0)
     assert result["meta"]["seconds"] > 0
 
 
+@pytest.mark.slow  # shares the ~20-50 s quick run of the whole command
 def test_table1_rows_cover_the_paper_and_are_consistent(bench_json):
     _, result = bench_json
     rows = result["table1"]
@@ -74,6 +75,7 @@ def test_table1_rows_cover_the_paper_and_are_consistent(bench_json):
             assert t["n_active"] >= 1 and t["median_us"] > 0
 
 
+@pytest.mark.slow  # shares the ~20-50 s quick run of the whole command
 def test_latency_rows_split_the_step(bench_json):
     _, result = bench_json
     rows = result["latency"]["rows"]
@@ -85,6 +87,7 @@ def test_latency_rows_split_the_step(bench_json):
         assert r["step"]["max_us"] >= max(r["encode"]["max_us"], r["learn"]["max_us"])
 
 
+@pytest.mark.slow  # shares the ~20-50 s quick run of the whole command
 def test_coders_rows_name_each_peer_and_ratio(bench_json):
     _, result = bench_json
     rows = result["coders"]["rows"]
@@ -99,6 +102,7 @@ def test_coders_rows_name_each_peer_and_ratio(bench_json):
         assert r["speedup"] == pytest.approx(r["peer_result"]["median_us"] / r["ours"]["median_us"])
 
 
+@pytest.mark.slow  # shares the ~20-50 s quick run of the whole command
 def test_scaling_points_and_figure(bench_json):
     out, result = bench_json
     points = result["scaling"]["points"]
@@ -117,6 +121,7 @@ def test_scaling_points_and_figure(bench_json):
     assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+@pytest.mark.slow  # shares the ~20-50 s quick run of the whole command
 def test_targets_are_reported_not_asserted(bench_json):
     _, result = bench_json
     assert result["targets"] == targets.evaluate(result)
