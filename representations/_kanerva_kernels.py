@@ -55,6 +55,8 @@ _BISECTIONS_EXACT = 16
 
 @njit(cache=CACHE, fastmath=FASTMATH)
 def _scale_unit(x, fparams, u):  # pragma: no cover - compiled
+    if x.shape[0] != fparams.shape[1]:
+        return -2
     for j in range(x.shape[0]):
         v = x[j]
         if v != v:
@@ -223,12 +225,16 @@ def _stable_sort_pairs(v, ix, n, tv, ti):  # pragma: no cover - compiled
 
 @njit(cache=CACHE, fastmath=FASTMATH)
 def _kanerva_encode(x, fparams, protos, r2, fbuf, out):  # pragma: no cover - compiled
-    """Write the indices of prototypes with squared distance < r2 into ``out``; count, -1 NaN."""
-    d = x.shape[0]
+    """Write the indices of prototypes with squared distance < r2 into ``out``.
+
+    Returns their count, or -1 for a NaN and -2 for a wrong length of ``x``.
+    """
+    d = fparams.shape[1]
     u = fbuf[:d]
     block = fbuf[d:]
-    if _scale_unit(x, fparams, u) < 0:
-        return -1
+    status = _scale_unit(x, fparams, u)
+    if status < 0:
+        return status
     K = out.shape[0]
     B = protos.shape[2]
     count = 0
@@ -356,9 +362,10 @@ def _skc_encode(
 ):  # pragma: no cover - compiled
     """Write the c nearest prototypes into ``out`` (index order; (distance, index) if real).
 
-    Returns 0, 1 when the exact fallback pass was needed, or -1 for a NaN in ``x``.
+    Returns 0, 1 when the exact fallback pass was needed, -1 for a NaN in ``x`` and -2 for a
+    wrong length.
     """
-    d = x.shape[0]
+    d = fparams.shape[1]
     K = full.shape[0]
     n_block = protos.shape[2]
     n_work = max(n_sample, cap)
@@ -376,9 +383,9 @@ def _skc_encode(
     tmp = fbuf[o + c : o + 2 * c]
     cand_ix = ibuf[:cap]
     tmp_ix = ibuf[cap : cap + c]
-    if _scale_unit(x, fparams, u) < 0:
-        return -1
-    status = 0
+    status = _scale_unit(x, fparams, u)
+    if status < 0:
+        return status
     done = False
     if n_sample < K:
         _sqdist_block(protos, u, 0, n_sample, sample)

@@ -70,9 +70,11 @@ def _table_index(table, key, memory):  # pragma: no cover - compiled
 
 @njit(cache=CACHE, fastmath=FASTMATH)
 def _tc_encode(x, fparams, geom, table, mode, memory, out):  # pragma: no cover - compiled
-    """Write the tile index of every tiling for observation ``x`` into ``out``; -1 on NaN."""
+    """Write the tile index of every tiling for ``x`` into ``out``; -1 NaN, -2 wrong length."""
     n = out.shape[0]
     d = x.shape[0]
+    if d != fparams.shape[1]:
+        return -2
     for t in range(n):
         out[t] = t
     for i in range(d):

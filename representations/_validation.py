@@ -18,6 +18,7 @@ __all__ = [
     "check_int",
     "per_dim_ints",
     "raise_nan",
+    "raise_status",
 ]
 
 _F64 = np.dtype(np.float64)
@@ -67,20 +68,38 @@ def per_dim_ints(name: str, value: object, d: int, minimum: int = 1) -> np.ndarr
 
 
 def as_observation(x: object, d: int) -> np.ndarray:
-    """Return ``x`` as a C-contiguous float64 vector of length ``d`` (no copy when it is one)."""
-    if not (type(x) is np.ndarray and x.dtype is _F64 and x.flags.c_contiguous):
-        x = np.ascontiguousarray(x, dtype=np.float64)
+    """Return ``x`` as a float64 vector (no copy when it is one).
+
+    The fast path only checks the type: the kernels check the length and report it through
+    ``raise_status``, which saves the online loop a few hundred nanoseconds.
+    """
+    if x.__class__ is np.ndarray and x.dtype is _F64 and x.ndim == 1:  # type: ignore[attr-defined]
+        return x  # type: ignore[return-value]
+    x = np.ascontiguousarray(x, dtype=np.float64)
     if x.shape != (d,):
         raise ValueError(f"x must have shape ({d},), got {x.shape}")
     return x
 
 
 def as_batch(X: object, d: int) -> np.ndarray:
-    """Return ``X`` as a C-contiguous float64 array of shape (T, d)."""
+    """Return ``X`` as a C-contiguous float64 array of shape (T, d) without NaN.
+
+    Checked before encoding so that a NaN row leaves a stateful coder (a tile table) untouched.
+    """
     X = np.ascontiguousarray(X, dtype=np.float64)
     if X.ndim != 2 or X.shape[1] != d:
         raise ValueError(f"X must have shape (T, {d}), got {X.shape}")
+    nan_rows = np.isnan(X).any(axis=1)
+    if nan_rows.any():
+        raise_nan("X", int(np.flatnonzero(nan_rows)[0]))
     return X
+
+
+def raise_status(status: int, x: np.ndarray, d: int) -> None:
+    """Raise the error a kernel reported for observation ``x``: -1 NaN, -2 wrong length."""
+    if status == -2:
+        raise ValueError(f"x must have shape ({d},), got {x.shape}")
+    raise_nan("x")
 
 
 def raise_nan(name: str, row: int | None = None) -> None:

@@ -18,7 +18,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from ._kanerva_kernels import _kanerva_batch, _kanerva_encode, _skc_batch, _skc_encode
-from ._validation import as_batch, as_observation, check_bounds, check_int, raise_nan
+from ._validation import as_batch, as_observation, check_bounds, check_int, raise_status
 from .config import BLOCK, SAMPLE_HITS, SAMPLE_MIN, SAMPLE_SIGMAS
 
 __all__ = ["KanervaCoder", "SelectiveKanervaCoder"]
@@ -120,12 +120,12 @@ class KanervaCoder(_PrototypeCoder):
         x = as_observation(x, self.low.size)
         n = _kanerva_encode(x, self._fparams, self._protos, self._r2, self._fbuf, self._out)
         if n < 0:
-            raise_nan("x")
+            raise_status(n, x, self.low.size)
         return self._out[:n].copy()
 
     def encode_batch(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Ragged active sets of each row of ``X`` (T, d): ``(indices_flat, offsets)``."""
-        X = _checked_batch(X, self.low.size)
+        X = as_batch(X, self.low.size)
         return _kanerva_batch(X, self._fparams, self._protos, self._r2, self._fbuf, self._out)
 
     def mean_activity(self, X: np.ndarray) -> float:
@@ -228,7 +228,7 @@ class SelectiveKanervaCoder(_PrototypeCoder):
             out,
         )
         if status < 0:
-            raise_nan("x")
+            raise_status(status, x, self.low.size)
         self.fallbacks += status
 
     def encode_into(self, x: np.ndarray, out: np.ndarray) -> np.ndarray:
@@ -255,7 +255,7 @@ class SelectiveKanervaCoder(_PrototypeCoder):
 
     def encode_batch(self, X: np.ndarray) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
         """Active indices of each row of ``X`` (T, d) as (T, c), or ``(indices, values)``."""
-        X = _checked_batch(X, self.low.size)
+        X = as_batch(X, self.low.size)
         out = np.empty((X.shape[0], self.c), dtype=np.int64)
         self.fallbacks += _skc_batch(
             X,
@@ -280,11 +280,3 @@ class SelectiveKanervaCoder(_PrototypeCoder):
             f"SelectiveKanervaCoder(d={self.low.size}, K={self.n_features}, eta={self.eta}, "
             f"c={self.c}, real_valued={self.real_valued}, precision={self.precision!r})"
         )
-
-
-def _checked_batch(X: object, d: int) -> np.ndarray:
-    X = as_batch(X, d)
-    nan_rows = np.isnan(X).any(axis=1)
-    if nan_rows.any():
-        raise_nan("X", int(np.flatnonzero(nan_rows)[0]))
-    return X

@@ -23,7 +23,14 @@ from itertools import zip_longest
 import numpy as np
 
 from ._tile_kernels import MODE_DENSE, MODE_MODULAR, MODE_TABLE, _tc_encode, _tc_encode_batch
-from ._validation import as_batch, as_observation, check_bounds, check_int, per_dim_ints, raise_nan
+from ._validation import (
+    as_batch,
+    as_observation,
+    check_bounds,
+    check_int,
+    per_dim_ints,
+    raise_status,
+)
 from .config import TABLE_LOAD
 
 __all__ = ["IHT", "TileCoder", "tiles", "tileswrap"]
@@ -115,6 +122,7 @@ class TileCoder:
             if self._mode == MODE_TABLE:
                 self._table[2 + cap :] = -1
         self.n_active = n
+        self._mem = self.memory or 0
         disp = (
             2 * np.arange(d, dtype=np.int64) + 1
             if offsets == "asymmetric"
@@ -157,27 +165,25 @@ class TileCoder:
         x = as_observation(x, self.low.size)
         if not (type(out) is np.ndarray and out.dtype == np.int64 and out.shape == (self.tilings,)):
             raise ValueError(f"out must be an int64 array of shape ({self.tilings},)")
-        if _tc_encode(x, self._fparams, self._geom, self._table, self._mode, self.memory or 0, out):
-            raise_nan("x")
+        status = _tc_encode(x, self._fparams, self._geom, self._table, self._mode, self._mem, out)
+        if status:
+            raise_status(status, x, self.low.size)
         return out
 
     def encode(self, x: np.ndarray) -> np.ndarray:
         """Active feature indices of one observation: a fresh int64 array of length tilings."""
         x = as_observation(x, self.low.size)
         out = np.empty(self.tilings, dtype=np.int64)
-        if _tc_encode(x, self._fparams, self._geom, self._table, self._mode, self.memory or 0, out):
-            raise_nan("x")
+        status = _tc_encode(x, self._fparams, self._geom, self._table, self._mode, self._mem, out)
+        if status:
+            raise_status(status, x, self.low.size)
         return out
 
     def encode_batch(self, X: np.ndarray) -> np.ndarray:
         """Active features of each row of ``X`` (T, d): int64 (T, tilings), encoded in order."""
         X = as_batch(X, self.low.size)
-        if np.isnan(X).any():
-            raise_nan("X", int(np.flatnonzero(np.isnan(X).any(axis=1))[0]))
         out = np.empty((X.shape[0], self.tilings), dtype=np.int64)
-        _tc_encode_batch(
-            X, self._fparams, self._geom, self._table, self._mode, self.memory or 0, out
-        )
+        _tc_encode_batch(X, self._fparams, self._geom, self._table, self._mode, self._mem, out)
         return out
 
     def __repr__(self) -> str:

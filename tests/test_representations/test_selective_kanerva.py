@@ -171,3 +171,13 @@ def test_bad_observations():
     with pytest.raises(ValueError, match="out"):
         coder.encode_into([0.0, 0.0], np.empty(3, dtype=np.int64))
     assert np.array_equal(coder.encode([np.inf, -np.inf]), coder.encode([1.0, 0.0]))
+
+
+def test_lists_and_strided_vectors_encode_like_contiguous_arrays():
+    coder = SelectiveKanervaCoder(np.zeros(3), np.ones(3), 500, 0.05, 0)
+    strided = np.array([[0.2, 9.0], [0.5, 9.0], [0.7, 9.0]])[:, 0]
+    expected = coder.encode(np.array([0.2, 0.5, 0.7]))
+    assert np.array_equal(coder.encode(strided), expected)
+    assert np.array_equal(coder.encode([0.2, 0.5, 0.7]), expected)
+    with pytest.raises(ValueError, match="x must have shape"):
+        coder.encode(np.zeros(2))

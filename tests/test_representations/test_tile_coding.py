@@ -166,3 +166,13 @@ def test_bad_parameters(kwargs, match):
 def test_tilings_must_be_an_integer():
     with pytest.raises(TypeError, match="tilings"):
         TileCoder([0.0], [1.0], 4, 2.5)
+
+
+def test_lists_and_strided_vectors_encode_like_contiguous_arrays():
+    coder = TileCoder([0.0, 0.0, 0.0], [1.0, 1.0, 1.0], 4, 4)
+    strided = np.array([[0.2, 9.0], [0.5, 9.0], [0.7, 9.0]])[:, 0]
+    expected = coder.encode(np.array([0.2, 0.5, 0.7]))
+    assert np.array_equal(coder.encode(strided), expected)
+    assert np.array_equal(coder.encode([0.2, 0.5, 0.7]), expected)
+    with pytest.raises(ValueError, match="x must have shape"):
+        coder.encode(np.zeros(4))
