@@ -16,7 +16,7 @@ from Python stays cheap:
   (the current state's feature indices).
 
 Within an epoch the true values are ``e = s * e_tilde`` and
-``theta = theta_tilde + e_tilde * A``. A feature row is brought up to date (:func:`_sync`)
+``theta = theta_tilde + e_tilde * A``. A feature row is brought up to date (:func:`_catch_up`)
 when touched. Kernels that take feature indices from a caller check them before any memory
 access and return a non-zero code instead of indexing out of bounds.
 """
@@ -65,30 +65,36 @@ def _check(idx, val, c, n):
 
 
 @numba.njit(cache=True)
-def _sync(rec, hist, row, k_now, n_col, flush):
-    """Bring feature ``row`` from its epoch to epoch ``k_now`` (at most a few epochs of work)."""
-    if rec[row, 1] == k_now:
-        return
-    et = rec[row, 0]
-    if et != 0.0:
-        ep = np.int64(rec[row, 1])
-        # The first epoch may barely shrink an entry touched late in it; only the decay over
-        # later epochs counts towards flushing.
-        decay = 1.0
-        first = True
-        while ep < k_now and et != 0.0:
-            for g in range(n_col):
-                rec[row, 2 + g] += et * hist[ep, 1 + g]
-            s_k = hist[ep, 0]
-            et *= s_k
-            if not first:
-                decay *= s_k
-                if decay < flush:
-                    et = 0.0
-            first = False
-            ep += 1
-        rec[row, 0] = et
-    rec[row, 1] = k_now
+def _catch_up(rec, hist, rows, k_now, n_col, flush):
+    """Carry the features ``rows`` from their epochs to ``k_now`` (a few epochs at most each).
+
+    One call for a whole state: the check is almost always a no-op, and a numba call per
+    feature would cost more than the work.
+    """
+    for j in range(rows.shape[0]):
+        row = rows[j]
+        if rec[row, 1] == k_now:
+            continue
+        et = rec[row, 0]
+        if et != 0.0:
+            ep = np.int64(rec[row, 1])
+            # The first epoch may barely shrink an entry touched late in it; only the decay
+            # over later epochs counts towards flushing.
+            decay = 1.0
+            first = True
+            while ep < k_now and et != 0.0:
+                for g in range(n_col):
+                    rec[row, 2 + g] += et * hist[ep, 1 + g]
+                s_k = hist[ep, 0]
+                et *= s_k
+                if not first:
+                    decay *= s_k
+                    if decay < flush:
+                        et = 0.0
+                first = False
+                ep += 1
+            rec[row, 0] = et
+        rec[row, 1] = k_now
 
 
 @numba.njit(cache=True)
@@ -149,8 +155,7 @@ def _start(rec, hist, st, it, idx, val, out):
     if it[CNT, STARTED] == 1:
         it[CNT, TIME] += 1
     it[CNT, STARTED] = 1
-    for j in range(idx.shape[0]):
-        _sync(rec, hist, idx[j], it[CNT, K], n_col, st[SC, FLUSH])
+    _catch_up(rec, hist, idx, it[CNT, K], n_col, st[SC, FLUSH])
     _predict(rec, st, it, idx, val, n_col, out)
     for g in range(n_col):
         st[VOLD, g] = st[V, g]
@@ -181,12 +186,10 @@ def _advance(rec, hist, st, it, idx, val, c, gamma, out):
     st[SC, S] *= gl
     if st[SC, S] < st[SC, RENORM]:
         _new_epoch(hist, st, it, n_col)
-        for j in range(n_cur):
-            _sync(rec, hist, cidx[j], it[CNT, K], n_col, flush)
+        _catch_up(rec, hist, cidx, it[CNT, K], n_col, flush)
     s = st[SC, S]
     k_now = it[CNT, K]
-    for j in range(idx.shape[0]):
-        _sync(rec, hist, idx[j], k_now, n_col, flush)
+    _catch_up(rec, hist, idx, k_now, n_col, flush)
     for g in range(n_col):
         st[VNEXT, g] = _dot(rec, g, st[A, g], idx, val)
     # theta <- theta + (delta + v - v_old) e - alpha (v - v_old) x, with e the updated trace;
@@ -289,9 +292,9 @@ def _materialise(rec, hist, k_now, a_now, flush):
     n = rec.shape[0]
     n_col = a_now.shape[0]
     work = rec.copy()
+    _catch_up(work, hist, np.arange(n), k_now, n_col, flush)
     out = np.empty((n, n_col))
     for i in range(n):
-        _sync(work, hist, i, k_now, n_col, flush)
         for g in range(n_col):
             out[i, g] = work[i, 2 + g] + work[i, 0] * a_now[g]
     return out
