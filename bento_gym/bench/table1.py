@@ -4,10 +4,11 @@ For each representation (TC, SKC) and each of the paper's dimensions (2, 8, 12),
 features grows geometrically from a small size while the median full-step time (encode one
 observation + one true online TD(lambda) step, see :mod:`.workloads`) stays within the budget,
 then is bisected between the last size that fitted and the first that did not. Memory is
-capped: the arrays the coder and learner hold are extrapolated linearly in the number of
-features, and where the cap rather than the time budget stops the growth the row says
+capped: the growth stops where the arrays the coder and learner hold, extrapolated linearly in
+the number of features, would pass the cap, and a build that does pass it is not timed and
+counts as a miss. Where the cap rather than the time budget ends the search, the row says
 ``bound: "memory"`` and gives the largest size tried (TC's step cost does not grow with its
-memory size, so TC is always memory-bound).
+memory size, so TC ends up memory-bound).
 """
 
 from __future__ import annotations

@@ -3,8 +3,8 @@
 A :class:`Setting` names a coder configuration (our TC or SKC on the unit cube);
 :func:`build` makes the coder and a true online TD(lambda) learner for it; :func:`time_steps`
 runs the full online step many times and records encode, learn and whole-step durations.
-Observations are uniform in the unit cube from a seeded generator: SKC's cost does not depend
-on where the observation falls, and TC's depends only on the number of tilings.
+Observations are uniform in the unit cube from a seeded generator, a pessimistic stream: unlike
+a real arm's, it rarely revisits the features of earlier steps, so caches help little.
 """
 
 from __future__ import annotations
@@ -138,12 +138,7 @@ def _arrays(objects: tuple[object, ...]) -> list[np.ndarray]:
 
 
 def _attributes(obj: object) -> list[object]:
-    values = list(getattr(obj, "__dict__", {}).values())
-    for cls in type(obj).__mro__:
-        for name in getattr(cls, "__slots__", ()):
-            if hasattr(obj, name):
-                values.append(getattr(obj, name))
-    return values
+    return list(getattr(obj, "__dict__", {}).values())
 
 
 def time_steps(
