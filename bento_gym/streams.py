@@ -42,7 +42,7 @@ def record_stream(seed: int, n_trials: int = 90, **env_kwargs: Any) -> pd.DataFr
     Args:
         seed: Seeds the env (trial order, sensor noise) and the operator (its variability).
         n_trials: Trials in the session; objects as balanced as possible, shuffled.
-        **env_kwargs: Further keyword arguments of ``BentoArm/Sorting-v0`` (not ``sensors``).
+        **env_kwargs: Further keyword arguments of ``BentoArm/Sorting-v0`` (e.g. ``noise``).
 
     Returns:
         The stream (schema in the module docstring); ``attrs["landed"]`` lists, per trial, the

@@ -39,17 +39,20 @@
   <default>
     <!-- Arm links: visual and inertial only; they collide with nothing [EST: simplification]. -->
     <geom contype="0" conaffinity="0" rgba="0.85 0.85 0.88 1"/>
+    <!-- Servo cases: boxes of the datasheet dimensions [EM] (MX-28 35.6 x 50.6 x 35.5 mm,
+         MX-64 40.2 x 61.1 x 41 mm, MX-106 40.2 x 65.1 x 46 mm); mounting [EST]. -->
     <default class="servo">
       <geom type="box" rgba="0.12 0.12 0.14 1"/>
     </default>
     <!-- Things the object touches: collide with the object only (contype 1 / conaffinity 2 against
          the object's 2 / 1), never with each other. -->
     <default class="prop">
+      <!-- Wood / printed plastic on plastic: friction 0.8 [EST]. -->
       <geom contype="1" conaffinity="2" condim="3" friction="0.8 0.005 0.0001"
             rgba="0.55 0.45 0.35 1"/>
     </default>
-    <!-- Chopstick pads: rubber-like [EST friction], condim 4 adds torsional friction so the
-         pinched object does not pivot about the pinch axis. -->
+    <!-- Chopstick pads, 5 x 0.3 x 1.6 cm, rubber-like friction 1.2 [EST]; condim 4 adds
+         torsional friction so the pinched object does not pivot about the pinch axis. -->
     <default class="pad">
       <geom type="box" contype="1" conaffinity="2" condim="4" friction="1.2 0.02 0.0001"
             rgba="0.2 0.2 0.2 1"/>
@@ -83,7 +86,7 @@
     <!-- Base: post 32 cm [KIN], extender 12 cm [KIN]; the shoulder MX-64's case is fixed to it. -->
     <geom name="post" type="cylinder" fromto="0 0 0 0 0 0.32" size="0.02"/>
     <geom name="extender" type="box" pos="0.06 0 0.31" size="0.07 0.02 0.01"/>
-    <geom name="shoulder_servo" class="servo" pos="0.12 0 0.275" size="0.02 0.025 0.0175"/>
+    <geom name="shoulder_servo" class="servo" pos="0.12 0 0.275" size="0.0201 0.03055 0.0205"/>
 
     <!-- Shoulder origin 6.99 cm below the extender [KIN]. -->
     <body name="shoulder_link" pos="0.12 0 0.2501">
@@ -93,7 +96,7 @@
       <!-- Upper-arm bracket, 31 g [BOM]. -->
       <geom name="upper_arm" type="box" pos="0.015 0 0.06" size="0.02 0.025 0.055" mass="0.031"/>
       <!-- Elbow MX-106 case (153 g [EM]) rides on the upper arm. -->
-      <geom name="elbow_servo" class="servo" pos="0.029 0 0.1" size="0.02 0.0325 0.023"
+      <geom name="elbow_servo" class="servo" pos="0.029 0 0.1" size="0.0201 0.03255 0.023"
             mass="0.153"/>
 
       <!-- Shoulder to elbow (2.9, 0, 12.503) cm [KIN]. -->
@@ -105,7 +108,7 @@
         <geom name="forearm_brackets" type="box" pos="0.01 0 0" size="0.015 0.03 0.02"
               mass="0.062"/>
         <!-- Wrist-rotation MX-28 (77 g [EM]) at the forearm's far end. -->
-        <geom name="wrist_rotation_servo" class="servo" pos="0.125 0 0" size="0.0178 0.0178 0.025"
+        <geom name="wrist_rotation_servo" class="servo" pos="0.125 0 0" size="0.0178 0.01775 0.0253"
               mass="0.077"/>
 
         <!-- Elbow to forearm (15.123, 0, -0.225) cm [KIN]. -->
@@ -113,7 +116,7 @@
           <joint name="wrist_rotation" class="mx28" axis="1 0 0" range="-1.564660 1.572330"/>
           <!-- Bracket 20 g [BOM] and the wrist-flexion MX-28 (77 g [EM]). -->
           <geom name="wrist_bracket" type="box" pos="0.02 0 0" size="0.02 0.02 0.02" mass="0.020"/>
-          <geom name="wrist_flexion_servo" class="servo" pos="0.035 0 0" size="0.0178 0.025 0.0178"
+          <geom name="wrist_flexion_servo" class="servo" pos="0.035 0 0" size="0.0178 0.0253 0.01775"
                 mass="0.077"/>
 
           <!-- Forearm to wrist (4.38, 0, 0.065) cm [KIN]. -->
@@ -122,7 +125,7 @@
             <!-- Hand shell 30 g [BOM] and the gripper MX-28 (77 g [EM]). -->
             <geom name="hand_shell" type="box" pos="0.04 0 0" size="0.04 0.022 0.02"
                   mass="0.030"/>
-            <geom name="gripper_servo" class="servo" pos="0.055 0.01 0" size="0.025 0.0178 0.0178"
+            <geom name="gripper_servo" class="servo" pos="0.055 0.01 0" size="0.0253 0.0178 0.01775"
                   mass="0.077"/>
             <!-- Fixed chopstick: wrist to hand (8.43, 0, 0.073) cm, then 10.52 cm to the tip
                  [KIN]; 6 g [EST]. -->
@@ -159,7 +162,8 @@
     <!-- Bins: floor 15 cm above the table, 12 x 12 cm inside, 6 cm walls [EST]; each centred under
          the grasp point at its drop pose (shoulder 0.1 / 0.5 / 0.9 rad, elbow 0.3 rad). -->
     <body name="bin_light" pos="0.49286 0.06857 0.15" euler="0 0 0.1819">
-      <geom name="bin_light_stand" type="cylinder" pos="0 0 -0.075" size="0.015 0.075"/>
+      <geom name="bin_light_stand" type="cylinder" pos="0 0 -0.079" size="0.015 0.075"
+            rgba="0.45 0.37 0.29 1"/>
       <geom name="bin_light_floor" class="prop" type="box" pos="0 0 -0.002" size="0.064 0.064 0.002"/>
       <geom class="prop" type="box" pos="0.06 0 0.03" size="0.004 0.064 0.03"/>
       <geom class="prop" type="box" pos="-0.06 0 0.03" size="0.004 0.064 0.03"/>
@@ -167,7 +171,8 @@
       <geom class="prop" type="box" pos="0 -0.06 0.03" size="0.064 0.004 0.03"/>
     </body>
     <body name="bin_medium" pos="0.43673 0.20835 0.15" euler="0 0 0.5819">
-      <geom name="bin_medium_stand" type="cylinder" pos="0 0 -0.075" size="0.015 0.075"/>
+      <geom name="bin_medium_stand" type="cylinder" pos="0 0 -0.079" size="0.015 0.075"
+            rgba="0.45 0.37 0.29 1"/>
       <geom name="bin_medium_floor" class="prop" type="box" pos="0 0 -0.002" size="0.064 0.064 0.002"/>
       <geom class="prop" type="box" pos="0.06 0 0.03" size="0.004 0.064 0.03"/>
       <geom class="prop" type="box" pos="-0.06 0 0.03" size="0.004 0.064 0.03"/>
@@ -175,7 +180,8 @@
       <geom class="prop" type="box" pos="0 -0.06 0.03" size="0.064 0.004 0.03"/>
     </body>
     <body name="bin_heavy" pos="0.33059 0.31525 0.15" euler="0 0 0.9819">
-      <geom name="bin_heavy_stand" type="cylinder" pos="0 0 -0.075" size="0.015 0.075"/>
+      <geom name="bin_heavy_stand" type="cylinder" pos="0 0 -0.079" size="0.015 0.075"
+            rgba="0.45 0.37 0.29 1"/>
       <geom name="bin_heavy_floor" class="prop" type="box" pos="0 0 -0.002" size="0.064 0.064 0.002"/>
       <geom class="prop" type="box" pos="0.06 0 0.03" size="0.004 0.064 0.03"/>
       <geom class="prop" type="box" pos="-0.06 0 0.03" size="0.004 0.064 0.03"/>
@@ -188,6 +194,7 @@
          only its contacts with the pads (condim 4) need torsional friction. -->
     <body name="object" pos="0.45289 -0.14653 0.28092" euler="0 0 -0.5">
       <freejoint name="object"/>
+      <!-- Printed plastic on the rubber pads: friction 1.0 [EST]. -->
       <geom name="object" type="box" size="0.02 0.02 0.035" mass="0.2" contype="2"
             conaffinity="1" condim="3" friction="1.0 0.02 0.0001" rgba="0.2 0.5 0.9 1"/>
     </body>
