@@ -97,12 +97,14 @@ class KanervaCoding(gym.ObservationWrapper, gym.utils.RecordConstructorArgs):
 class SelectiveKanervaCoding(gym.ObservationWrapper, gym.utils.RecordConstructorArgs):
     """Observation -> the ``floor(K * eta)`` nearest prototypes (see ``SelectiveKanervaCoder``)."""
 
-    def __init__(self, env: gym.Env, n_prototypes: int, eta: float, seed: int) -> None:
+    def __init__(
+        self, env: gym.Env, n_prototypes: int, eta: float, seed: int, precision: str = "float32"
+    ) -> None:
         """Wrap ``env``; the arguments after it are those of ``SelectiveKanervaCoder``."""
         low, high = bounds_from_box(env.observation_space, "SelectiveKanervaCoding")
-        coder = SelectiveKanervaCoder(low, high, n_prototypes, eta, seed)
+        coder = SelectiveKanervaCoder(low, high, n_prototypes, eta, seed, precision=precision)
         gym.utils.RecordConstructorArgs.__init__(
-            self, n_prototypes=n_prototypes, eta=eta, seed=seed
+            self, n_prototypes=n_prototypes, eta=eta, seed=seed, precision=precision
         )
         gym.ObservationWrapper.__init__(self, env)
         self.coder = coder
@@ -116,12 +118,14 @@ class SelectiveKanervaCoding(gym.ObservationWrapper, gym.utils.RecordConstructor
 class RealValuedSelectiveKanervaCoding(gym.ObservationWrapper, gym.utils.RecordConstructorArgs):
     """Observation -> ``{"indices", "values"}`` of the nearest prototypes, ranked by distance."""
 
-    def __init__(self, env: gym.Env, n_prototypes: int, eta: float, seed: int) -> None:
+    def __init__(
+        self, env: gym.Env, n_prototypes: int, eta: float, seed: int, precision: str = "float32"
+    ) -> None:
         """Wrap ``env``; the arguments after it are those of ``SelectiveKanervaCoder``."""
         low, high = bounds_from_box(env.observation_space, "RealValuedSelectiveKanervaCoding")
-        coder = SelectiveKanervaCoder(low, high, n_prototypes, eta, seed, real_valued=True)
+        coder = SelectiveKanervaCoder(low, high, n_prototypes, eta, seed, True, precision)
         gym.utils.RecordConstructorArgs.__init__(
-            self, n_prototypes=n_prototypes, eta=eta, seed=seed
+            self, n_prototypes=n_prototypes, eta=eta, seed=seed, precision=precision
         )
         gym.ObservationWrapper.__init__(self, env)
         self.coder = coder

@@ -74,7 +74,7 @@ def tile_coder_coordinates(x, low, high, tiles, tilings, wrap, uniform=False):
         coords = [t]
         for i in range(len(x)):
             top = float(tiles[i] * tilings)
-            s = (float(x[i]) - low[i]) * (top / (high[i] - low[i]))
+            s = (float(x[i]) - float(low[i])) * (top / (float(high[i]) - float(low[i])))
             s = min(max(s, 0.0), top)
             q = min(math.floor(s), tiles[i] * tilings)
             displacement = 1 if uniform else 2 * i + 1

@@ -5,7 +5,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from references.nearest import nearest, unit_scale, within_radius
-from references.tiles3 import dense_index, tile_coder_coordinates
+from references.tiles3 import dense_index, reference_tiles, tile_coder_coordinates
 
 from representations import KanervaCoder, SelectiveKanervaCoder, TileCoder
 
@@ -85,3 +85,26 @@ def test_kanerva_matches_brute_force(setup, radius):
     for x in xs:
         expected = within_radius(coder.prototypes, unit_scale(x, low, high), radius)
         assert np.array_equal(coder.encode(x), expected)
+
+
+@st.composite
+def grid_pairs(draw):
+    # Points on a fine grid hit the tile boundaries exactly, where partitions can disagree.
+    d = draw(st.integers(1, 3))
+    tiles = draw(st.integers(1, 5))
+    tilings = draw(st.integers(1, 8))
+    grid = st.integers(0, 4 * tiles * tilings)
+    a = [draw(grid) / (4 * tilings) for _ in range(d)]
+    b = [draw(grid) / (4 * tilings) for _ in range(d)]
+    return d, tiles, tilings, a, b
+
+
+@SETTINGS
+@given(grid_pairs())
+def test_tile_coder_partition_is_tiles3s(setup):
+    d, tiles, tilings, a, b = setup
+    coder = TileCoder(np.zeros(d), np.full(d, float(tiles)), tiles, tilings)
+    same = coder.encode(np.array(a)) == coder.encode(np.array(b))
+    ref_a = reference_tiles(None, tilings, a)
+    ref_b = reference_tiles(None, tilings, b)
+    assert same.tolist() == [ta == tb for ta, tb in zip(ref_a, ref_b, strict=True)]
