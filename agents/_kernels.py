@@ -12,7 +12,7 @@ from Python stays cheap:
   ``A``, ``V``, ``VOLD``, ``VNEXT``, ``MAXC`` per column, ``CUM`` (cumulants in), ``OUT``
   (predictions out) and ``CUR_VAL`` (the current state's feature values).
 - ``it`` int64 rows: ``it[CNT]`` counters (``K``, ``STARTED``, ``TIME``, ``NCUR``,
-  ``BINARY``, then per column the time it diverged, -1 while finite) and ``it[CUR_IDX]``
+  ``BINARY``, ``ERR``, then per column the time it diverged, -1 while finite) and ``it[CUR_IDX]``
   (the current state's feature indices).
 
 Within an epoch the true values are ``e = s * e_tilde`` and
@@ -36,8 +36,8 @@ S, GAMMA_CUR, ALPHA, LAM, PER_ACTIVE, RENORM, FLUSH, DIVF = range(8)
 N_SC = 8
 # rows of it, and columns of it[CNT] (then one "diverged at" per column)
 CNT, CUR_IDX = range(2)
-K, STARTED, TIME, NCUR, BINARY = range(5)
-N_CNT = 5
+K, STARTED, TIME, NCUR, BINARY, ERR = range(6)
+N_CNT = 6
 
 OK, BAD_INDEX, BAD_VALUE, BAD_CUMULANT, NEED_ROOM = range(5)
 
@@ -235,20 +235,27 @@ def _advance(rec, hist, st, it, idx, val, c, gamma, out):
 
 
 @numba.njit(cache=True)
-def _step(rec, hist, st, it, idx, val, gamma):
-    """Validate one transition's inputs (cumulants in ``st[CUM]``), then :func:`_advance`.
+def _step(rec, hist, st, it, idx, val, gamma, c_0):
+    """Validate one transition's inputs, then :func:`_advance`.
 
-    Returns NEED_ROOM, changing nothing, if ``hist`` lacks room for two more epochs or the
-    state has more active features than ``it``/``st`` can hold.
+    The cumulants are in ``st[CUM]``; with a single column, ``c_0`` is its cumulant (it is
+    written there, saving the caller an array write). Returns column 0's prediction; NaN
+    also on failure, with the reason in ``it[CNT, ERR]`` (NEED_ROOM, changing nothing, if
+    ``hist`` lacks room for two more epochs or ``it``/``st`` for the state's features).
     """
     n_col = hist.shape[1] - 1
+    it[CNT, ERR] = OK
     if it[CNT, K] + 2 > hist.shape[0] or idx.shape[0] > it.shape[1]:
-        return NEED_ROOM
+        it[CNT, ERR] = NEED_ROOM
+        return np.nan
+    if n_col == 1:
+        st[CUM, 0] = c_0
     code = _check(idx, val, st[CUM, :n_col], rec.shape[0])
     if code != OK:
-        return code
+        it[CNT, ERR] = code
+        return np.nan
     _advance(rec, hist, st, it, idx, val, st[CUM, :n_col], gamma, st[OUT, :n_col])
-    return OK
+    return st[OUT, 0]
 
 
 @numba.njit(cache=True)

@@ -304,11 +304,14 @@ class SharedTraceTD:
             raise ValueError(
                 f"cumulants must be {self._g} real number(s), got {cumulants!r}"
             ) from None
-        self._learn(gamma, indices, values)
+        self._learn(gamma, indices, values, float(self._st[kn.CUM, 0]))
         return self._st[kn.OUT, : self._g].copy()
 
-    def _learn(self, gamma: float, indices: object, values: object) -> None:
-        """:meth:`step` with the cumulants already in ``st[CUM]``."""
+    def _learn(self, gamma: float, indices: object, values: object, c_0: float) -> float:
+        """:meth:`step` with the cumulants in ``st[CUM]``, or ``c_0`` for a single output.
+
+        Returns the first output's prediction.
+        """
         if not self._started:
             raise ValueError("step() before start(): call start(indices) for the first state")
         if type(gamma) is not float or not 0.0 <= gamma <= 1.0:
@@ -323,12 +326,13 @@ class SharedTraceTD:
             idx, val = indices, _EMPTY
         else:
             idx, val = self._features(indices, values)
-        code = kn._step(self._rec, self._hist, self._st, self._it, idx, val, gamma)
-        if code == kn.NEED_ROOM:
+        pred = kn._step(self._rec, self._hist, self._st, self._it, idx, val, gamma, c_0)
+        if pred != pred and self._it[kn.CNT, kn.ERR] == kn.NEED_ROOM:
             self._reserve(2, idx.shape[0])
-            code = kn._step(self._rec, self._hist, self._st, self._it, idx, val, gamma)
-        if code:
-            self._raise(code)
+            pred = kn._step(self._rec, self._hist, self._st, self._it, idx, val, gamma, c_0)
+        if pred != pred and self._it[kn.CNT, kn.ERR] != kn.OK:
+            self._raise(int(self._it[kn.CNT, kn.ERR]))
+        return pred
 
     def run(
         self,
@@ -499,13 +503,12 @@ class TrueOnlineTD:
         Returns:
             The next state's prediction under the updated weights (NaN once diverged).
         """
-        core = self._core
-        try:
-            core._st[kn.CUM, 0] = cumulant
-        except (TypeError, ValueError):
-            raise ValueError(f"cumulant must be a real number, got {cumulant!r}") from None
-        core._learn(gamma, indices, values)
-        return float(core._st[kn.OUT, 0])
+        if type(cumulant) is not float:
+            try:
+                cumulant = float(cumulant)
+            except (TypeError, ValueError):
+                raise ValueError(f"cumulant must be a real number, got {cumulant!r}") from None
+        return self._core._learn(gamma, indices, values, cumulant)
 
     def run(
         self,
