@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import datetime
 import importlib
+import importlib.metadata
 import json
 import os
 import platform
@@ -67,6 +68,13 @@ def configure(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def _version(distribution: str) -> str | None:
+    try:
+        return importlib.metadata.version(distribution)
+    except importlib.metadata.PackageNotFoundError:
+        return None
+
+
 def _meta(quick: bool, sections: list[str]) -> dict:
     import numba
     import numpy
@@ -87,6 +95,7 @@ def _meta(quick: bool, sections: list[str]) -> dict:
         "python": platform.python_version(),
         "numpy": numpy.__version__,
         "numba": numba.__version__,
+        "pyfixedreps": _version("pyfixedreps-andnp"),
         "load_average_start": list(os.getloadavg()),
     }
 
@@ -115,6 +124,8 @@ def main(args: argparse.Namespace) -> int:
 
         result["scaling"]["figure"] = str(plot(result["scaling"], figure))
         print(f"figure: {figure}")
+    elif args.figure is not None:
+        print("no figure: the scaling section was not run (see --only)")
     result["meta"]["seconds"] = time.perf_counter() - started
     result["meta"]["load_average_end"] = list(os.getloadavg())
     if args.json is not None:

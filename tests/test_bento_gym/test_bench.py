@@ -142,6 +142,23 @@ def test_default_runs_every_section_and_bad_only_is_rejected(capsys):
     assert "--only takes a comma-separated subset" in capsys.readouterr().err
 
 
+def test_only_runs_the_chosen_sections_and_skips_the_figure(tmp_path, capsys):
+    out, figure = tmp_path / "b.json", tmp_path / "fig.png"
+    argv = ["bench", "--quick", "--only", "coders", "--json", str(out), "--figure", str(figure)]
+    assert cli.main(argv) == 0
+    assert set(json.loads(out.read_text())) == {"coders", "targets", "meta"}
+    assert not figure.exists()
+    assert "no figure" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("bad", ["0", "-1", "lots"])
+def test_bad_memory_cap_is_rejected(bad, capsys):
+    with pytest.raises(SystemExit) as exc:
+        cli.main(["bench", "--memory-gib", bad])
+    assert exc.value.code == 2
+    assert "--memory-gib" in capsys.readouterr().err
+
+
 def _cost_model(us_per_feature, bytes_per_feature, fixed_bytes=0):
     def measure(setting, limits, seed=0):
         n = setting.n_features
