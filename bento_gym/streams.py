@@ -58,24 +58,24 @@ def record_stream(seed: int, n_trials: int = 90, **env_kwargs: Any) -> pd.DataFr
     obs, info = env.reset(seed=int(seed))
     rows: list[np.ndarray] = []
     times, trials, objects, phases = [], [], [], []
-    landed: list[str] = []
+    landed: dict[int, str | None] = {}
     truncated = False
     while not truncated:
         obs, _, _, truncated, info = env.step(operator(obs, info))
-        rows.append(env._signals.copy())
+        rows.append(env.readings)
         times.append(info["time"])
         trials.append(info["trial"])
         objects.append(info["object"])
-        phases.append(env.phase)
-        if env._next_trial or truncated:
-            landed.append(info["landed"] or "none")
+        phases.append(info["phase"])
+        landed[info["trial"]] = info["landed"]
     env.close()
     df = pd.DataFrame(np.vstack(rows), columns=list(SIGNALS))
-    df.insert(0, "phase", pd.Categorical.from_codes(phases, PHASES).astype(str))
+    df.insert(0, "phase", pd.Series(phases, dtype=pd.CategoricalDtype(PHASES)).astype(str))
     df.insert(0, "object", objects)
     df.insert(0, "trial", np.asarray(trials, dtype=np.int64))
     df.insert(0, "time", np.asarray(times, dtype=np.float64))
-    df.attrs.update(landed=landed, model_version=MODEL_VERSION, seed=int(seed))
+    landed_bins = [landed[t] or "none" for t in sorted(landed)]
+    df.attrs.update(landed=landed_bins, model_version=MODEL_VERSION, seed=int(seed))
     return df
 
 

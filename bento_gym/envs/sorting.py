@@ -155,6 +155,11 @@ class SortingEnv(MujocoEnv, EzPickle):
         self._steps = 0
         self.time = 0.0
 
+    @property
+    def readings(self) -> np.ndarray:
+        """A copy of the last reading of all 25 signals, in ``SIGNALS`` order."""
+        return self._signals.copy()
+
     # -- session bookkeeping -------------------------------------------------------------
 
     def _start_trial(self, trial: int) -> None:
