@@ -1,7 +1,7 @@
 """``bento-gym render``: a GIF or video of the simulated arm doing sorting trials.
 
-``bento-gym render --out trial.gif [--seed 0] [--trials 1] [--fps 15] [--width 480]
-[--height 360]``; a ``.mp4`` name writes a video (needs imageio's ffmpeg plugin).
+``bento-gym render --out trial.gif [--seed 0] [--trials 1] [--fps 10] [--width 400]
+[--height 300]``; a ``.mp4`` name writes a video (needs imageio's ffmpeg plugin).
 Rendering is headless (``MUJOCO_GL=egl`` is used when no GL backend is set).
 """
 
@@ -21,18 +21,18 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", default="trial.gif", help="output .gif or .mp4 (trial.gif)")
     parser.add_argument("--seed", type=int, default=0, help="session and operator seed (0)")
     parser.add_argument("--trials", type=int, default=1, help="trials to render (1)")
-    parser.add_argument("--fps", type=int, default=15, help="frames per second, <= 30 (15)")
-    parser.add_argument("--width", type=int, default=480, help="pixels (480)")
-    parser.add_argument("--height", type=int, default=360, help="pixels (360)")
+    parser.add_argument("--fps", type=int, default=10, help="frames per second, divides 30 (10)")
+    parser.add_argument("--width", type=int, default=400, help="pixels (400)")
+    parser.add_argument("--height", type=int, default=300, help="pixels (300)")
 
 
 def render_trials(
     out: str | os.PathLike[str],
     seed: int = 0,
     trials: int = 1,
-    fps: int = 15,
-    width: int = 480,
-    height: int = 360,
+    fps: int = 10,
+    width: int = 400,
+    height: int = 300,
 ) -> Path:
     """Simulate ``trials`` sorting trials with the scripted operator and write them to ``out``.
 

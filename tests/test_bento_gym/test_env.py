@@ -110,3 +110,14 @@ def test_simulation_benchmark_reports_a_speed():
     assert result["speed_x"] > 0 and result["target_x"] == 100.0
     assert all(r["simulated_s"] > 20 for r in result["runs"])
     assert "x real time" in simulation.report(result)
+
+
+def test_env_pickles_with_its_arguments():
+    import pickle
+
+    env = SortingEnv(sensors="8d", n_trials=3, noise=0.5)
+    clone = pickle.loads(pickle.dumps(env))
+    assert clone.sensors == SENSOR_SUBSETS["8d"] and clone.n_trials == 3
+    a, _ = env.reset(seed=9)
+    b, _ = clone.reset(seed=9)
+    np.testing.assert_array_equal(a, b)
