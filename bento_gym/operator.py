@@ -66,11 +66,17 @@ class SortingOperator:
 
     def __call__(self, obs: np.ndarray, info: dict[str, Any]) -> np.ndarray:
         """The normalised action commanding this step's five goal positions."""
-        trial = info["trial"]
-        if trial != self._trial:
-            self._plan(float(info["bin_shoulder"]))
-            self._trial = trial
-        step = min(round(float(info["trial_time"]) * CONTROL_HZ), len(self._actions) - 1)
+        try:
+            trial, trial_time = info["trial"], float(info["trial_time"])
+            if trial != self._trial:
+                self._plan(float(info["bin_shoulder"]))
+                self._trial = trial
+        except KeyError as exc:
+            raise ValueError(
+                f"info has no {exc}: SortingOperator needs the info of BentoArm/Sorting-v0 "
+                "('trial', 'trial_time', 'bin_shoulder')"
+            ) from None
+        step = min(max(round(trial_time * CONTROL_HZ), 0), len(self._actions) - 1)
         return self._actions[step].copy()
 
     def _plan(self, bin_shoulder: float) -> None:

@@ -47,3 +47,8 @@ def test_goals_are_smooth_and_within_the_ranges():
     assert speed.max() < 3.0  # rad/s: human-paced, below every servo's no-load speed
     actions = np.array([SortingOperator(seed=2)(None, _info(0, t)) for t in np.arange(300) / 30])
     assert actions.dtype == np.float32 and np.all(np.abs(actions) <= 1)
+
+
+def test_info_without_the_envs_keys_is_a_clear_error():
+    with pytest.raises(ValueError, match="'bin_shoulder'"):
+        SortingOperator(seed=0)(None, {"trial": 0, "trial_time": 0.0})
