@@ -68,6 +68,7 @@ __all__ = ["SharedTraceTD", "TrueOnlineTD", "check_params"]
 
 _EMPTY = np.empty(0, dtype=np.float64)
 _INT64 = np.dtype(np.int64)
+_FLOAT64 = np.dtype(np.float64)
 _ERRORS = {
     kn.BAD_INDEX: "indices must lie in [0, n_features={n}) (got an index outside)",
     kn.BAD_VALUE: "values must be finite",
@@ -245,7 +246,7 @@ class SharedTraceTD:
             raise ValueError(f"values: this learner was fed {kind} features; keep one kind")
 
     def _features(self, indices: object, values: object) -> tuple[np.ndarray, np.ndarray]:
-        if type(indices) is np.ndarray and indices.dtype == np.int64:
+        if type(indices) is np.ndarray and indices.dtype is _INT64:
             idx = indices
         else:
             idx = _as_indices(indices)
@@ -255,7 +256,7 @@ class SharedTraceTD:
             self._kind(True)
             return idx, _EMPTY
         self._kind(False)
-        if type(values) is np.ndarray and values.dtype == np.float64 and values.shape == idx.shape:
+        if type(values) is np.ndarray and values.dtype is _FLOAT64 and values.shape == idx.shape:
             return idx, values
         return idx, _as_values(values, idx.shape)
 

@@ -5,14 +5,16 @@ active real-valued ones (SKC at K = 8000, eta = 0.025), it times
 
 - ``sparse step``: one :meth:`agents.TrueOnlineTD.step` call from Python (what an online
   controller pays),
-- ``sparse run``: the per-step cost inside :meth:`agents.TrueOnlineTD.run` (the kernel alone),
+- ``sparse run``: the per-step cost of :meth:`agents.TrueOnlineTD.run` over 4096-step
+  chunks (one compiled call each; its input validation included),
 - ``dense step``: the plain dense true online TD(lambda) (numba, every weight and trace
   entry touched each step), in the same process,
 
 at the paper's gamma = 0.9, lambda = 0.99, alpha = 0.1 / active. Active indices are uniform
 over all features, the worst case for caches (a real stream revisits features). The sparse
-cost is flat in ``n_features`` apart from cache and TLB misses; the dense cost grows
-linearly. Medians and 99th percentiles in microseconds.
+cost is flat in ``n_features`` apart from cache misses (at 200 active and >= 10^5 features
+each step waits on ~200 random memory reads); the dense cost grows linearly. Medians and
+99th percentiles in microseconds; ``run`` reports the median and p99 of 5 chunks.
 """
 
 from __future__ import annotations
