@@ -48,12 +48,13 @@ VELOCITY_UNIT: float = 0.114 * 2.0 * np.pi / 60.0  # Present Speed: 0.114 rpm pe
 
 @dataclass(frozen=True)
 class ServoSpec:
-    """Datasheet and thermal constants of one Dynamixel servo (12 V).
+    """Datasheet and thermal constants of one Dynamixel servo at 12 V.
+
+    The no-load speed, the velocity reading's bound, is in :data:`bento_gym.signals.SIGNAL_BOUNDS`.
 
     Attributes:
         model: Servo model name.
         stall_torque: Stall torque, N m [EM].
-        no_load_speed: No-load speed, rad/s [EM].
         stall_current: Stall current, A [EM].
         r_winding_case: Thermal resistance winding to case, K/W [EST].
         r_case_ambient: Thermal resistance case to ambient, K/W [EST].
@@ -63,7 +64,6 @@ class ServoSpec:
 
     model: str
     stall_torque: float
-    no_load_speed: float
     stall_current: float
     r_winding_case: float
     r_case_ambient: float
@@ -76,13 +76,9 @@ class ServoSpec:
         return 12.0 / self.stall_current
 
 
-def _rpm(value: float) -> float:
-    return value * 2.0 * np.pi / 60.0
-
-
-_MX28 = ServoSpec("MX-28", 2.5, _rpm(55), 1.4, 4.0, 14.0, 25.0, 600.0)
-_MX64 = ServoSpec("MX-64", 6.0, _rpm(63), 4.1, 3.0, 11.0, 30.0, 700.0)
-_MX106 = ServoSpec("MX-106", 8.4, _rpm(45), 5.2, 2.5, 9.0, 35.0, 800.0)
+_MX28 = ServoSpec("MX-28", 2.5, 1.4, 4.0, 14.0, 25.0, 600.0)
+_MX64 = ServoSpec("MX-64", 6.0, 4.1, 3.0, 11.0, 30.0, 700.0)
+_MX106 = ServoSpec("MX-106", 8.4, 5.2, 2.5, 9.0, 35.0, 800.0)
 
 # Servo per joint, in bento_gym.signals.JOINTS order (bill of materials).
 SERVOS: tuple[ServoSpec, ...] = (_MX64, _MX106, _MX28, _MX28, _MX28)
@@ -91,9 +87,11 @@ SERVOS: tuple[ServoSpec, ...] = (_MX64, _MX106, _MX28, _MX28, _MX28)
 # wrist rotation, wrist flexion, gripper. The start pose is at the pick-up end of the
 # shoulder's sweep, the elbow lifted, the gripper open (hand "open" 1.14 rad [RNG]).
 HOME: np.ndarray = np.array([-0.5, -0.3, 0.0, 0.3, 1.0])
+HOME.setflags(write=False)
 PICK_ELBOW: float = 0.5  # elbow angle that puts the chopstick pads around the object
 DROP_ELBOW: float = 0.3  # elbow angle over a bin (the bins are placed for it in the MJCF)
-# Gripper angle at which both pads first touch the 4 cm object (measured in this model).
+# Gripper angle at which both pads touch the 4 cm object: the moving pad is angled on its
+# chopstick to lie flat on the object there (see the MJCF).
 GRIP_CONTACT: float = 0.62
 # Shoulder angle of each bin (the bins are placed at these in the MJCF).
 BIN_SHOULDER: dict[str, float] = {"light": 0.1, "medium": 0.5, "heavy": 0.9}
