@@ -352,8 +352,8 @@ class SharedTraceTD:
             indices: ``(T, m)`` int array of active indices, or the ragged form
                 ``(indices_flat, offsets)`` with row ``t`` at ``offsets[t]:offsets[t+1]``
                 (``offsets`` has ``T + 1`` entries, starting at 0).
-            cumulants: ``cumulants[t]`` arrives on entering state ``t``; shape ``(T,)`` or
-                ``(T, n_outputs)``.
+            cumulants: ``cumulants[t]`` arrives on entering state ``t``; shape
+                ``(T, n_outputs)``, or ``(T,)`` for one output.
             gamma: State ``t``'s continuation, a scalar or a ``(T,)`` array in [0, 1].
             values: None (binary), or values shaped like ``indices`` (``(T, m)``, or flat
                 for the ragged form).
@@ -374,14 +374,16 @@ class SharedTraceTD:
             flat_val = _as_values(values, shape).reshape(-1)
             if not np.isfinite(flat_val).all():
                 raise ValueError("values must be finite")
-        cs = np.asarray(cumulants, dtype=np.float64)
-        if cs.shape == (n_steps,):
+        try:
+            cs = np.asarray(cumulants, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ValueError("cumulants must be real numbers") from None
+        if cs.shape == (n_steps,) and self._g == 1:
             cs = cs[:, None]
         if cs.shape != (n_steps, self._g):
-            raise ValueError(
-                f"cumulants must have shape ({n_steps},) or ({n_steps}, {self._g}), got {cs.shape}"
-            )
-        cs = np.ascontiguousarray(np.broadcast_to(cs, (n_steps, self._g)))
+            want = f"({n_steps},)" if self._g == 1 else f"({n_steps}, {self._g})"
+            raise ValueError(f"cumulants must have shape {want}, got {cs.shape}")
+        cs = np.ascontiguousarray(cs)
         if not np.isfinite(cs).all():
             raise ValueError("cumulants must be finite")
         gammas = _stream_gamma(gamma, n_steps)
