@@ -34,9 +34,12 @@ touched it is carried through the epochs since (``theta_tilde += e_tilde * A_k``
 decayed by :data:`agents.config.FLUSH_BELOW` (1e-16) across epoch boundaries it is set to 0
 (its remaining effect is about one rounding of the dense algorithm), so catching up takes
 at most five epochs: the worst-case cost of a step is O(active features x outputs),
-independent of ``n_features``. Memory is the ``n_features`` records plus 8 * (1 + outputs)
-bytes per epoch (about one epoch per 80 steps at gamma = 0.9, lambda = 0.99; one per step
-if gamma * lambda = 0). :attr:`SharedTraceTD.weights` materialises theta in O(n).
+independent of ``n_features``. Memory: one record per feature (``e_tilde``, its epoch,
+``theta_tilde`` per output; 32 bytes for one output, ``8 * (2 + outputs)`` rounded up to a
+multiple of 32 in general, written at construction so no step page-faults) plus
+``8 * (1 + outputs)`` bytes per epoch (about one epoch per 80 steps at gamma = 0.9,
+lambda = 0.99; one per step if gamma * lambda = 0). :attr:`SharedTraceTD.weights`
+materialises theta in O(n).
 
 Semantics: ``start(indices)`` enters the first state (and clears the trace: a new episode);
 ``step(cumulant, gamma, indices)`` learns from the transition into that next state
