@@ -135,7 +135,8 @@ class ServoSensors:
         return out
 
 
-@numba.njit(cache=True, nogil=True)
+# Numba's cache ignores NUMBA_BOUNDSCHECK: never load unchecked code when checks are asked for.
+@numba.njit(cache=not numba.config.BOUNDSCHECK, nogil=True)
 def _read(qpos, qvel, force, noise, params, state, out):
     n = state.shape[1]
     dt = params[13, 0]
