@@ -340,8 +340,7 @@ def _emit(dist, index, m, c, kth, out_idx, out_d):  # pragma: no cover - compile
     """
     below = 0
     for i in range(m):
-        if dist[i] < kth:
-            below += 1
+        below += dist[i] < kth
     ties = c - below
     k = 0
     for i in range(m):
@@ -391,10 +390,12 @@ def _skc_encode(
         _sqdist_block(protos, u, 0, n_sample, sample)
         thr = _bracket(sample, n_sample, rank, _BISECTIONS)[1]
         m = _collect(sample, n_sample, 0, thr, cand, cand_ix, 0)
-        for start in range(n_sample, K, n_block):
-            stop = min(start + n_block, K)
+        start = n_sample
+        while start < K and m >= 0:
+            stop = min((start // n_block + 1) * n_block, K)  # up to the next storage block
             _sqdist_block(protos, u, start, stop, block)
             m = _collect(block, stop - start, start, thr, cand, cand_ix, m)
+            start = stop
         if m >= c:
             kth = _kth_smallest(cand, m, c, work)
             _emit(cand, cand_ix, m, c, kth, out, dist)
@@ -402,14 +403,10 @@ def _skc_encode(
         else:
             status = 1
     if not done:
-        for start in range(0, K, n_block):
-            stop = min(start + n_block, K)
-            _sqdist_block(protos, u, start, stop, full[start:stop])
+        _sqdist_block(protos, u, 0, K, full)
         kth = _quickselect(full, K, c - 1)
         # The selection reordered ``full``: recompute the distances in index order.
-        for start in range(0, K, n_block):
-            stop = min(start + n_block, K)
-            _sqdist_block(protos, u, start, stop, full[start:stop])
+        _sqdist_block(protos, u, 0, K, full)
         _emit(full, None, K, c, kth, out, dist)
     if real:
         _stable_sort_pairs(dist, out, c, tmp, tmp_ix)
