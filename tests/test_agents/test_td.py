@@ -260,3 +260,21 @@ def test_an_epoch_every_step_grows_the_history_in_run_and_step(rng):
     np.testing.assert_array_equal(learner.run(idx, cum, 0.9), stepped)
     np.testing.assert_array_equal(learner.weights, weights[-1])
     assert learner._core._hist.shape[0] >= 3000
+
+
+def test_divergence_is_flagged_at_the_documented_bound(rng):
+    from agents.config import DIVERGENCE_FACTOR
+
+    n_steps = 120
+    idx, _, cum, gam = make_stream(rng, 5, n_steps, 3)
+    cum = 3.0 * cum
+    learner = TrueOnlineTD(5, 1.5, 0.9)  # unstable: alpha |x|^2 >= 1.5
+    preds = learner.run(idx, cum, gam)
+    with np.errstate(all="ignore"):
+        ref, _ = true_online_td(dense_stream(5, idx, None), cum, gam, np.full(n_steps, 1.5), 0.9)
+    seen = np.concatenate([[0.0], np.maximum.accumulate(np.abs(cum[1:]))])
+    bad = ~np.isfinite(ref) | (np.abs(ref) > DIVERGENCE_FACTOR * (1.0 + seen))
+    first = int(np.argmax(bad))
+    assert bad.any() and first > 5 and learner.diverged_at == first
+    np.testing.assert_allclose(preds[:first], ref[:first], rtol=1e-9)
+    assert np.isnan(preds[first:]).all()
