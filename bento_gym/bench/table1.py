@@ -72,7 +72,8 @@ def measure(setting: Setting, limits: SearchLimits, seed: int = 0) -> dict:
     """Build ``setting`` and time its full online step (see :func:`.workloads.measure_step`).
 
     A build whose arrays exceed ``limits.memory_bytes`` is not timed: its trial has
-    ``over_memory`` set and no times.
+    ``over_memory`` set and no times. A timed trial whose arrays grew past the cap while it
+    ran has ``over_memory`` set too.
     """
     gc.collect()
     coder, learner = build(setting, seed)
@@ -82,7 +83,8 @@ def measure(setting: Setting, limits: SearchLimits, seed: int = 0) -> dict:
     measured = measure_step(
         coder, learner, setting.dims, limits.measure_s, limits.min_steps, limits.max_steps, seed
     )
-    return {**measured, "over_memory": False}
+    # a learner may grow its buffers while it runs, so check the cap again afterwards
+    return {**measured, "over_memory": measured["bytes"] > limits.memory_bytes}
 
 
 def _largest_within(trials: list[dict], cap: int) -> int:
@@ -131,7 +133,8 @@ def search(representation: str, dims: int, limits: SearchLimits, seed: int = 0) 
             bound = "memory" if miss["over_memory"] else "time"
             break
         n = (fit["n_features"] + miss["n_features"]) // 2
-    best = fit or {"n_features": 0, "median_us": None, "p99_us": None, "bytes": 0}
+    nothing = {"median_us": None, "p99_us": None, "encode_median_us": None, "learn_median_us": None}
+    best = fit or {"n_features": 0, "bytes": 0, **nothing}
     paper, paper_std = PAPER[(representation, dims)]
     return {
         "representation": representation,
@@ -143,6 +146,8 @@ def search(representation: str, dims: int, limits: SearchLimits, seed: int = 0) 
         "ratio": best["n_features"] / paper,
         "median_step_us": best["median_us"],
         "p99_step_us": best["p99_us"],
+        "median_encode_us": best["encode_median_us"],
+        "median_learn_us": best["learn_median_us"],
         "bytes": best["bytes"],
         "limits": asdict(limits),
         "trials": trials,
@@ -174,7 +179,7 @@ def report(rows: list[dict]) -> str:
         f"Table I: max features whose full step (encode + TD update) fits in {budget_ms:g} ms,"
         f" one core, memory cap {cap_gib:.2f} GiB",
         f"{'repr':<5}{'dims':>5}{'ours':>14}{'bound':>8}{'paper':>10}{'ratio':>10}"
-        f"{'median us':>12}{'p99 us':>10}{'MiB':>9}",
+        f"{'median us':>12}{'p99 us':>10}{'encode':>10}{'learn':>10}{'MiB':>7}",
     ]
     for r in rows:
         if r["max_features"] == 0:
@@ -184,7 +189,8 @@ def report(rows: list[dict]) -> str:
         lines.append(
             f"{r['representation']:<5}{r['dims']:>5}{r['max_features']:>14,}{r['bound']:>8}"
             f"{r['paper']:>10,}{r['ratio']:>9.0f}x{r['median_step_us']:>12.1f}"
-            f"{r['p99_step_us']:>10.1f}{r['bytes'] / 2**20:>9.0f}"
+            f"{r['p99_step_us']:>10.1f}{r['median_encode_us']:>10.1f}{r['median_learn_us']:>10.1f}"
+            f"{r['bytes'] / 2**20:>7.0f}"
         )
     if any(r["bound"] == "memory" for r in rows):
         lines.append(

@@ -193,14 +193,16 @@ def measure_step(
     zero-filled huge pages).
 
     Returns:
-        ``n_features``, ``n_active``, ``bytes`` held, ``steps`` timed, and the step's
-        ``median_us``, ``p99_us`` and ``max_us``.
+        ``n_features``, ``n_active``, ``bytes`` held, ``steps`` timed, the step's
+        ``median_us``, ``p99_us`` and ``max_us``, and the medians of its two parts,
+        ``encode_median_us`` and ``learn_median_us``.
     """
     xs = observations(dims, 256, seed)
     probe = time_steps(coder, learner, xs, n=1, warmup=2)
     estimate_s = max(float(probe["step"][0]) / 1e9, 1e-7)
     n = int(np.clip(measure_s / estimate_s, min_steps, max_steps))
-    summary = summarize_ns(time_steps(coder, learner, xs, n=n, warmup=2)["step"])
+    samples = time_steps(coder, learner, xs, n=n, warmup=2)
+    summary = summarize_ns(samples["step"])
     return {
         "n_features": int(coder.n_features),
         "n_active": int(coder.n_active),
@@ -209,4 +211,6 @@ def measure_step(
         "median_us": summary["median_us"],
         "p99_us": summary["p99_us"],
         "max_us": summary["max_us"],
+        "encode_median_us": float(np.median(samples["encode"])) / 1e3,
+        "learn_median_us": float(np.median(samples["learn"])) / 1e3,
     }

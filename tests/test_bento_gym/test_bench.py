@@ -52,11 +52,14 @@ def test_table1_rows_cover_the_paper_and_are_consistent(bench_json):
         assert r["ratio"] == pytest.approx(r["max_features"] / r["paper"])
         assert r["bound"] in ("time", "memory")
         assert r["max_features"] > 0
-        timed = [t for t in r["trials"] if not t["over_memory"]]
-        fits = [t for t in timed if t["median_us"] <= limits["budget_ms"] * 1e3]
+        timed = [t for t in r["trials"] if "median_us" in t]
+        fits = [
+            t for t in timed if not t["over_memory"] and t["median_us"] <= limits["budget_ms"] * 1e3
+        ]
         best = max(fits, key=lambda t: t["n_features"])
         assert best["n_features"] == r["max_features"]
         assert best["median_us"] == r["median_step_us"]
+        assert r["median_encode_us"] > 0 and r["median_learn_us"] > 0
         assert best["bytes"] == r["bytes"] <= limits["memory_bytes"]
         misses = [t for t in r["trials"] if t not in fits]
         if misses:
@@ -170,6 +173,8 @@ def _cost_model(us_per_feature, bytes_per_feature, fixed_bytes=0):
             "median_us": us_per_feature * n,
             "p99_us": us_per_feature * n,
             "max_us": us_per_feature * n,
+            "encode_median_us": us_per_feature * n / 2,
+            "learn_median_us": us_per_feature * n / 2,
             "over_memory": False,
         }
 
