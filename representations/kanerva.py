@@ -147,6 +147,11 @@ class SelectiveKanervaCoder(_PrototypeCoder):
     nearest down to 1/c for the c-th, linear in rank; the same for every input, also
     available as ``values``). ``encode`` returns fresh arrays; ``encode_into`` writes into a
     caller's buffer without allocating.
+
+    The selection is exact whatever the input; its speed relies on a threshold estimated from
+    the first prototypes, and ``fallbacks`` counts the encodings (rare) where that estimate
+    failed and an exact pass over all distances was needed. Memory: 4 d K bytes of prototypes
+    plus a few c-sized scratch buffers, so K in the tens of millions is fine.
     """
 
     def __init__(
