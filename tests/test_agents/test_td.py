@@ -8,6 +8,7 @@ from references.agents_streams import dense_stream, make_stream, set_renorm, ste
 from references.td import dense_features, online_lambda_return, true_online_td
 
 from agents import SharedTraceTD, TrueOnlineTD
+from agents.config import RENORM_BELOW
 
 TOL = {"rtol": 1e-9, "atol": 1e-9}
 
@@ -28,7 +29,7 @@ def _alphas(alpha, idx, per_active):
     alpha=st.sampled_from([0.01, 0.1, 0.5]),
     real=st.booleans(),
     per_active=st.booleans(),
-    renorm=st.sampled_from([1e-6, 0.3, 0.7]),
+    renorm=st.sampled_from([RENORM_BELOW, 0.3, 0.7]),
 )
 def test_weights_equal_the_online_lambda_return_forward_view(
     seed, n, n_steps, m, lam, gamma, alpha, real, per_active, renorm
@@ -59,7 +60,7 @@ def test_dense_reference_is_the_forward_view(rng, lam, real):
     np.testing.assert_allclose(thetas, online_lambda_return(phis, cum, gam, alphas, lam), **TOL)
 
 
-@pytest.mark.parametrize("renorm", [1e-6, 0.5])
+@pytest.mark.parametrize("renorm", [RENORM_BELOW, 0.5])
 @pytest.mark.parametrize("real", [False, True])
 def test_sparse_learner_matches_dense_on_a_wide_feature_vector(rng, renorm, real):
     n = 50_000
