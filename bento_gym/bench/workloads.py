@@ -62,8 +62,11 @@ class Setting:
     def __post_init__(self) -> None:
         if self.representation not in ("tc", "skc"):
             raise ValueError(f"representation must be 'tc' or 'skc', got {self.representation!r}")
-        if self.dims < 1 or self.n_features < 1 or self.tilings < 1:
-            raise ValueError("dims, n_features and tilings must be >= 1")
+        for name in ("dims", "n_features", "tilings"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
+        if not 0.0 < self.eta < 1.0:
+            raise ValueError(f"eta must be in (0, 1), got {self.eta}")
 
     def label(self) -> str:
         """Short human-readable name, e.g. ``skc 12-D K=8000``."""

@@ -275,8 +275,12 @@ def test_observations_are_seeded_in_the_unit_cube():
 def test_setting_rejects_bad_values():
     with pytest.raises(ValueError, match="representation"):
         workloads.Setting("rbf", 2, 10)
-    with pytest.raises(ValueError, match="dims"):
+    with pytest.raises(ValueError, match="dims must be >= 1, got 0"):
         workloads.Setting("tc", 0, 10)
+    with pytest.raises(ValueError, match="n_features"):
+        workloads.Setting("skc", 2, 0)
+    with pytest.raises(ValueError, match="eta"):
+        workloads.Setting("skc", 2, 100, eta=1.5)
 
 
 def test_one_core_pins_to_an_allowed_core_and_restores():
