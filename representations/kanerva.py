@@ -150,8 +150,8 @@ class SelectiveKanervaCoder(_PrototypeCoder):
 
     The selection is exact whatever the input; its speed relies on a threshold estimated from
     the first prototypes, and ``fallbacks`` counts the encodings (rare) where that estimate
-    failed and an exact pass over all distances was needed. Memory: 4 d K bytes of prototypes
-    plus a few c-sized scratch buffers, so K in the tens of millions is fine.
+    failed and an exact pass over all distances was needed. Memory: 4 d K bytes of prototypes,
+    scratch of a few times c, and K distances touched only by that exact pass.
     """
 
     def __init__(

@@ -102,6 +102,7 @@ class TileCoder:
         n = self.tilings
         radix = np.where(self.wrap, self.tiles, self.tiles + 1)
         dense = n * math.prod(int(r) for r in radix)
+        self._table = np.zeros(2, dtype=np.int64)  # unused unless hashing="table"
         if memory is None:
             if dense > _MAX_DENSE:
                 raise ValueError(
@@ -111,16 +112,16 @@ class TileCoder:
             self.hashing = None
             self._mode = MODE_DENSE
             self.n_features = dense
-            self._table = np.zeros(2, dtype=np.int64)
         else:
             self.memory = check_int("memory", memory)
             self.hashing = hashing
             self._mode = _MODES[hashing]
             self.n_features = self.memory
-            cap = 1 << max(1, (TABLE_LOAD * self.memory - 1).bit_length())
-            self._table = np.zeros(2 + 2 * cap, dtype=np.int64)
             if self._mode == MODE_TABLE:
-                self._table[2 + cap :] = -1
+                cap = 1 << max(1, (TABLE_LOAD * self.memory - 1).bit_length())
+                self._table = np.concatenate(
+                    [np.zeros(2 + cap, dtype=np.int64), np.full(cap, -1, dtype=np.int64)]
+                )
         self.n_active = n
         self._mem = self.memory or 0
         disp = (
