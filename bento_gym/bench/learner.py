@@ -14,7 +14,7 @@ at the paper's gamma = 0.9, lambda = 0.99, alpha = 0.1 / active. Active indices 
 over all features, the worst case for caches (a real stream revisits features). The sparse
 cost is flat in ``n_features`` apart from cache misses (at 200 active and >= 10^5 features
 each step waits on ~200 random memory reads); the dense cost grows linearly. Medians and
-99th percentiles in microseconds; ``run`` reports the median and p99 of 5 chunks.
+99th percentiles in microseconds; ``run`` reports those of 9 chunks (3 if quick).
 """
 
 from __future__ import annotations
@@ -90,7 +90,7 @@ def _stream(n: int, m: int, rows: int, seed: int) -> tuple[np.ndarray, np.ndarra
     return idx, vals, np.sin(np.arange(rows) / 50.0)
 
 
-def _time_sparse(n: int, m: int, steps: int, seed: int) -> dict[str, dict[str, float]]:
+def _time_sparse(n: int, m: int, steps: int, chunks: int, seed: int) -> dict[str, dict[str, float]]:
     from agents import TrueOnlineTD
 
     rows = 4096
@@ -104,12 +104,12 @@ def _time_sparse(n: int, m: int, steps: int, seed: int) -> dict[str, dict[str, f
         learner.step(cum[t], GAMMA, idx[t], None if vals is None else vals[t])
 
     step = summarize_ns(sample_ns(one, steps, warmup=200))
-    chunks = []
-    for _ in range(5):
+    per_chunk = []
+    for _ in range(chunks):
         start = time.perf_counter_ns()
         learner.run(idx, cum, GAMMA, vals)
-        chunks.append((time.perf_counter_ns() - start) / rows)
-    per_step = summarize_ns(np.array(chunks))
+        per_chunk.append((time.perf_counter_ns() - start) / rows)
+    per_step = summarize_ns(np.array(per_chunk))
     out = {"sparse step": step, "sparse run": per_step}
     if learner.diverged:
         raise RuntimeError(f"benchmark learner diverged at n={n}, m={m}")
@@ -154,7 +154,7 @@ def run(quick: bool = False, seed: int = 0) -> dict:
     for m in ACTIVE:
         for n in sizes:
             gc.collect()
-            timed = _time_sparse(n, m, steps, seed)
+            timed = _time_sparse(n, m, steps, 3 if quick else 9, seed)
             dense_steps = int(np.clip(2e8 / (n * 8), 5, steps // 4 if quick else steps // 2))
             timed["dense step"] = _time_dense(n, m, dense_steps, seed)
             gc.collect()
