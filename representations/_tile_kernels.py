@@ -7,8 +7,9 @@ Layouts (built and validated by ``TileCoder``):
 - ``geom`` int64 (3 + tilings, d): rows ``tiles``, ``radix`` (``tiles + 1``, or ``tiles`` when the
   dimension wraps), ``wrap`` (0/1), then one row of offsets ``(t * displacement) % tilings`` per
   tiling ``t``.
-- ``table`` int64 (2 + 2 * cap,): ``[count, overfull, keys[cap], values[cap]]``, an open
-  addressing table (linear probing, ``cap`` a power of two, value -1 = empty slot).
+- ``table`` int64 (2 + 2 * cap,): ``[count, overfull, key_0, value_0, key_1, value_1, ...]``,
+  an open addressing table (linear probing, ``cap`` a power of two, value -1 = empty slot; a
+  key and its value share a cache line).
 
 The key of a tile is its dense index ``t * prod(radix) + row-major coordinates`` in wrapping
 64-bit arithmetic, so keys are exact (collision-free) while the dense count is below 2**63.
@@ -49,21 +50,21 @@ def _modular(key, memory):  # pragma: no cover - compiled
 @njit(cache=CACHE, inline="always")
 def _table_index(table, key, memory):  # pragma: no cover - compiled
     cap = (table.shape[0] - 2) // 2
-    mask = np.uint64(cap - 1)
-    slot = np.int64(_mix(key) & mask)
+    mask = cap - 1
+    slot = np.int64(_mix(key) & np.uint64(mask))
     while True:
-        value = table[2 + cap + slot]
+        value = table[3 + 2 * slot]
         if value < 0:
             break
-        if table[2 + slot] == key:
+        if table[2 + 2 * slot] == key:
             return value
-        slot = (slot + 1) & (cap - 1)
+        slot = (slot + 1) & mask
     count = table[0]
     if count >= memory:
         table[1] += 1
         return _modular(key, memory)
-    table[2 + slot] = key
-    table[2 + cap + slot] = count
+    table[2 + 2 * slot] = key
+    table[3 + 2 * slot] = count
     table[0] = count + 1
     return count
 

@@ -119,9 +119,8 @@ class TileCoder:
             self.n_features = self.memory
             if self._mode == MODE_TABLE:
                 cap = 1 << max(1, (TABLE_LOAD * self.memory - 1).bit_length())
-                self._table = np.concatenate(
-                    [np.zeros(2 + cap, dtype=np.int64), np.full(cap, -1, dtype=np.int64)]
-                )
+                self._table = np.full(2 + 2 * cap, -1, dtype=np.int64)
+                self._table[:2] = 0
         self.n_active = n
         self._mem = self.memory or 0
         disp = (
