@@ -131,6 +131,9 @@ def test_ragged_indices_equal_step_by_step_with_per_active_alpha(rng):
     alphas = 0.1 / np.maximum(lengths, 1)
     ref_preds, _ = true_online_td(phis, cum, np.full(n_steps, 0.8), alphas, 0.9)
     np.testing.assert_allclose(preds, ref_preds, **TOL)
+    # a per-state step size keeps the equivalence with the forward view
+    forward = online_lambda_return(phis[:40], cum[:40], np.full(40, 0.8), alphas[:40], 0.9)
+    np.testing.assert_allclose(preds[:40], np.einsum("ti,ti->t", forward, phis[:40]), **TOL)
 
 
 def test_start_again_begins_a_new_episode(rng):
