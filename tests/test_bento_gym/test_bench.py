@@ -88,6 +88,7 @@ def test_latency_rows_split_the_step(bench_json):
             _positive_summary(r[part], n=result["latency"]["steps"])
         # every step is its encode plus its learn, so its worst case bounds both of theirs
         assert r["step"]["max_us"] >= max(r["encode"]["max_us"], r["learn"]["max_us"])
+        assert isinstance(r["preemptions"], int) and r["preemptions"] >= 0
 
 
 @pytest.mark.slow  # shares the ~20-50 s quick run of the whole command
