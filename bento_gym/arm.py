@@ -36,7 +36,7 @@ __all__ = [
 
 MODEL_PATH: Path = Path(__file__).resolve().parent / "assets" / "bento_arm.xml"
 # Bumped whenever the model, sensors or operator change what a stream contains (stream cache key).
-MODEL_VERSION: str = "bento-arm-sim-3"
+MODEL_VERSION: str = "bento-arm-sim-4"
 
 # Control at exactly 30 Hz, the rate the Bento Arm software reads its servos: the MJCF's
 # timestep times FRAME_SKIP substeps (a test checks the two agree).

@@ -3,7 +3,8 @@
 Per servo and control step: position quantised to the 12-bit encoder, velocity at the
 Present Speed resolution, load as the signed fraction of maximum torque inferred from the
 actuator's output, temperature from a two-node (winding, case) thermal model heated by the
-copper loss of the servo's current, and the supply voltage sagging with the total current.
+copper loss of the servo's current and by its electronics, and the supply voltage sagging with
+the total current.
 Noise comes only from the generator passed in (the env's seeded one).
 """
 
@@ -24,7 +25,10 @@ VOLTAGE_UNIT: float = 0.1  # Present Voltage: 0.1 V per unit [EM]
 SUPPLY_VOLTAGE = 12.0  # nominal supply [EM]
 SUPPLY_RESISTANCE = 0.15  # ohm, supply and harness shared by all servos [EST]
 LEAD_RESISTANCE = 0.05  # ohm, each servo's own lead [EST]
-IDLE_CURRENT = 0.05  # A per servo, electronics only, does not heat the winding [EST]
+IDLE_CURRENT = 0.1  # A per servo: standby current of the electronics [EM]
+# W per servo: the electronics' share of the standby power (12 V x 0.1 A) spent inside the case,
+# by the temperature sensor [EST: half]; it warms an idle servo a few degrees over a session.
+ELECTRONICS_HEAT = 0.6
 
 # Noise standard deviations in sensor units [EST]: the lab's software treats +-9 load counts
 # as noise; the encoder and the speed reading flicker by about one unit.
@@ -149,7 +153,8 @@ def _read(qpos, qvel, force, noise, params, state, out):
         total += current
         flow = (state[0, i] - state[1, i]) / params[4, i]
         state[0, i] += dt * (current * current * params[3, i] - flow) / params[6, i]
-        state[1, i] += dt * (flow - (state[1, i] - ambient) / params[5, i]) / params[7, i]
+        loss = (state[1, i] - ambient) / params[5, i]
+        state[1, i] += dt * (flow + ELECTRONICS_HEAT - loss) / params[7, i]
     bus = SUPPLY_VOLTAGE - SUPPLY_RESISTANCE * total
     for i in range(n):
         position = qpos[i] + params[8, i] * noise[i, 0]

@@ -23,7 +23,7 @@ def read_reference(
     heat = current**2 * resistance
     flow = (winding - case) / r_wc
     new_winding = winding + dt * (heat - flow) / c_w
-    new_case = case + dt * (flow - (case - ambient) / r_ca) / c_c
+    new_case = case + dt * (flow + S.ELECTRONICS_HEAT - (case - ambient) / r_ca) / c_c
     bus = S.SUPPLY_VOLTAGE - S.SUPPLY_RESISTANCE * (current.sum() + S.IDLE_CURRENT * n)
 
     sd = noise_scale * np.array(

@@ -108,24 +108,32 @@ def test_temperature_rises_under_load_and_falls_at_rest(env):
     assert sag > 0.2
 
 
-def test_thermal_model_heats_under_torque_and_cools_at_rest():
-    sensors = S.ServoSensors(SERVOS, LIMITS, DT, ambient=25.0, noise=0.0)
+def _run(sensors, forces, steps):
     rng = np.random.default_rng(0)
     out = np.empty((5, 5))
     zeros = np.zeros(5)
-    loaded = np.array([0.0, 4.0, 0.0, 0.0, 0.0])  # the elbow holds 4 N m, the others nothing
     temps = []
-    for step in range(30 * 1200):
-        sensors.read(zeros, zeros, loaded if step < 30 * 120 else zeros, rng, out)
+    for _ in range(steps):
+        sensors.read(zeros, zeros, forces, rng, out)
         temps.append(out[:, 3].copy())
-        if step == 30 * 120 - 1:
-            assert sensors.winding[1] > sensors.case[1] > 25.0
-    temps = np.array(temps)
-    peak = temps[:, 1].max()
-    assert peak >= 27.0
-    assert temps[-1, 1] <= peak - 1  # cooled toward ambient
-    assert temps[-1, 1] >= 25.0
-    assert np.all(temps[:, [0, 2, 3, 4]] == 25.0)  # idle servos stay at ambient
+    return np.array(temps)
+
+
+def test_thermal_model_heats_under_torque_and_cools_at_rest():
+    loaded, idle = (S.ServoSensors(SERVOS, LIMITS, DT, ambient=25.0, noise=0.0) for _ in range(2))
+    torque = np.array([0.0, 4.0, 0.0, 0.0, 0.0])  # the elbow holds 4 N m, the others nothing
+    hot = _run(loaded, torque, 30 * 120)
+    warm = _run(idle, np.zeros(5), 30 * 120)
+    assert loaded.winding[1] > loaded.case[1] > idle.case[1] > 25.0
+    assert hot[-1, 1] >= warm[-1, 1] + 2  # sustained load heats beyond the electronics alone
+    np.testing.assert_array_equal(hot[:, [0, 2, 3, 4]], warm[:, [0, 2, 3, 4]])
+    assert np.all(np.diff(hot[:, 1]) >= 0)
+    # At rest a hot servo cools toward the equilibrium of its electronics' heat.
+    equilibrium = 25.0 + S.ELECTRONICS_HEAT * SERVOS[1].r_case_ambient
+    cool = _run(loaded, np.zeros(5), 30 * 1200)
+    assert cool[-1, 1] <= cool[:, 1].max() - 1
+    assert equilibrium - 1 <= cool[-1, 1] < cool[:, 1].max()
+    assert np.all(np.diff(cool[np.argmax(cool[:, 1]) :, 1]) <= 0)
 
 
 def test_readings_follow_the_seed():
