@@ -104,9 +104,15 @@ def test_import_is_cheap():
 
 
 def test_simulation_benchmark_reports_a_speed():
+    import os
+
     from bento_gym.bench import simulation
 
-    result = simulation.run(quick=True)
+    cores = os.sched_getaffinity(0)
+    try:
+        result = simulation.run(quick=True)  # pins this process to one core
+    finally:
+        os.sched_setaffinity(0, cores)
     assert result["speed_x"] > 0 and result["target_x"] == 100.0
     assert all(r["simulated_s"] > 20 for r in result["runs"])
     assert "x real time" in simulation.report(result)
