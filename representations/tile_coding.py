@@ -38,6 +38,7 @@ __all__ = ["IHT", "TileCoder", "tiles", "tileswrap"]
 _MODES = {"table": MODE_TABLE, "modular": MODE_MODULAR}
 _DISPLACEMENTS = ("asymmetric", "uniform")
 _MAX_DENSE = 2**62
+_F64 = np.dtype(np.float64)
 
 
 class TileCoder:
@@ -172,7 +173,9 @@ class TileCoder:
 
     def encode(self, x: np.ndarray) -> np.ndarray:
         """Active feature indices of one observation: a fresh int64 array of length tilings."""
-        x = as_observation(x, self.low.size)
+        # as_observation's fast path, inlined: a Python call is ~7% of this method's budget.
+        if x.__class__ is not np.ndarray or x.dtype is not _F64 or x.ndim != 1:
+            x = as_observation(x, self.low.size)
         out = np.empty(self.tilings, dtype=np.int64)
         status = _tc_encode(x, self._fparams, self._geom, self._table, self._mode, self._mem, out)
         if status:
