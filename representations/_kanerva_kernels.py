@@ -38,15 +38,7 @@ from numba import njit
 from ._scaling import _clip_scaled
 from .config import CACHE, FASTMATH
 
-__all__ = [
-    "_kanerva_batch",
-    "_kanerva_encode",
-    "_quickselect",
-    "_skc_batch",
-    "_skc_encode",
-    "_sqdist_block",
-    "_stable_sort_pairs",
-]
+__all__ = ["_kanerva_batch", "_kanerva_encode", "_skc_batch", "_skc_encode"]
 
 _INSERTION_RUN = 16
 _BISECTIONS = 10
