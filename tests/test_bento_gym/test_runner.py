@@ -35,6 +35,7 @@ seeds = [0, 1]
 timing_steps = 50
 timing_warmup = 5
 trace_seconds = 5.0
+log_predictions = true
 """
 
 
@@ -66,6 +67,9 @@ def test_reference_run_is_complete(tiny):
     out = tiny["root"] / "reference"
     assert pd.read_parquet(out / "results.parquet").equals(ref)
     assert len(list((out / "runs").glob("*.parquet"))) == len(specs)
+    for spec in specs:  # the optional per-step logs: one row per step of the stream
+        log = pd.read_parquet(out / "logs" / f"{spec.run_id}.parquet")
+        assert len(log) == ref.set_index("run_id").loc[spec.run_id, "n_steps"]
     assert not list(out.rglob("*.tmp"))
 
 
