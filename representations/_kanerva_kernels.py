@@ -24,10 +24,11 @@ allocation-free:
 Scratch layouts (allocated once by the coder):
 
 - ``fparams`` float64 (2, d): rows ``low`` and ``1 / (high - low)``.
-- ``fbuf`` float64 or float32: ``[u (d) | block (n_block) | sample (S) | work (max(S, cap)) |
-  cand (cap) | dist (c) | tmp (c)]``; ``ibuf`` int64: ``[cand_index (cap) | tmp (c)]``;
-  ``full`` (K,) of the ``fbuf`` type, for the exact path (its length is K: the blocked
-  prototype array is padded).
+- ``iparams`` int64: ``[K, c, S, r, cap, real_valued]`` (few arguments: numba's call overhead
+  grows with each one).
+- ``fbuf`` float64 or float32: ``[u (d) | block (B) | sample (S) | work (max(S, cap)) |
+  cand (cap) | dist (c) | tmp (c) | full (K)]``, ``full`` holding all distances on the exact
+  path only; ``ibuf`` int64: ``[cand_index (cap) | tmp (c)]``.
 """
 
 from __future__ import annotations
@@ -348,16 +349,15 @@ def _emit(dist, index, m, c, kth, out_idx, out_d):  # pragma: no cover - compile
 
 
 @njit(cache=CACHE, fastmath=FASTMATH)
-def _skc_encode(
-    x, fparams, protos, c, n_sample, rank, cap, real, fbuf, ibuf, full, out
-):  # pragma: no cover - compiled
+def _skc_encode(x, fparams, protos, iparams, fbuf, ibuf, out):  # pragma: no cover - compiled
     """Write the c nearest prototypes into ``out`` (index order; (distance, index) if real).
 
     Returns 0, 1 when the exact fallback pass was needed, -1 for a NaN in ``x`` and -2 for a
     wrong length.
     """
+    K, c, n_sample, rank, cap = iparams[0], iparams[1], iparams[2], iparams[3], iparams[4]
+    real = iparams[5] != 0
     d = fparams.shape[1]
-    K = full.shape[0]
     n_block = protos.shape[2]
     n_work = max(n_sample, cap)
     u = fbuf[:d]
@@ -372,6 +372,8 @@ def _skc_encode(
     o += cap
     dist = fbuf[o : o + c]
     tmp = fbuf[o + c : o + 2 * c]
+    o += 2 * c
+    full = fbuf[o : o + K]
     cand_ix = ibuf[:cap]
     tmp_ix = ibuf[cap : cap + c]
     status = _scale_unit(x, fparams, u)
@@ -406,15 +408,11 @@ def _skc_encode(
 
 
 @njit(cache=CACHE, fastmath=FASTMATH)
-def _skc_batch(
-    X, fparams, protos, c, n_sample, rank, cap, real, fbuf, ibuf, full, out
-):  # pragma: no cover - compiled
+def _skc_batch(X, fparams, protos, iparams, fbuf, ibuf, out):  # pragma: no cover - compiled
     """Encode each row of ``X`` into ``out[r]``; return the number of exact fallback passes."""
     fallbacks = 0
     for r in range(X.shape[0]):
-        status = _skc_encode(
-            X[r], fparams, protos, c, n_sample, rank, cap, real, fbuf, ibuf, full, out[r]
-        )
+        status = _skc_encode(X[r], fparams, protos, iparams, fbuf, ibuf, out[r])
         if status < 0:
             return -1
         fallbacks += status

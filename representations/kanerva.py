@@ -198,10 +198,15 @@ class SelectiveKanervaCoder(_PrototypeCoder):
         self._sizes(K, c)
         d = self.low.size
         n_work = max(self._n_sample, self._cap)
-        self._fbuf = np.empty(d + BLOCK + self._n_sample + n_work + self._cap + 2 * c, dtype=dtype)
+        # The last K entries are touched only by the exact fallback pass: untouched pages of
+        # np.empty cost no memory.
+        self._fbuf = np.empty(
+            d + BLOCK + self._n_sample + n_work + self._cap + 2 * c + K, dtype=dtype
+        )
         self._ibuf = np.empty(self._cap + c, dtype=np.int64)
-        # Touched only by the exact fallback pass: untouched pages of np.empty cost no memory.
-        self._full = np.empty(K, dtype=dtype)
+        self._iparams = np.array(
+            [K, c, self._n_sample, self._rank, self._cap, self.real_valued], dtype=np.int64
+        )
         self.fallbacks = 0
 
     def _sizes(self, K: int, c: int) -> None:
@@ -219,18 +224,7 @@ class SelectiveKanervaCoder(_PrototypeCoder):
 
     def _run(self, x: np.ndarray, out: np.ndarray) -> None:
         status = _skc_encode(
-            x,
-            self._fparams,
-            self._protos,
-            self.c,
-            self._n_sample,
-            self._rank,
-            self._cap,
-            self.real_valued,
-            self._fbuf,
-            self._ibuf,
-            self._full,
-            out,
+            x, self._fparams, self._protos, self._iparams, self._fbuf, self._ibuf, out
         )
         if status < 0:
             raise_status(status, x, self.low.size)
@@ -263,18 +257,7 @@ class SelectiveKanervaCoder(_PrototypeCoder):
         X = as_batch(X, self.low.size)
         out = np.empty((X.shape[0], self.c), dtype=np.int64)
         self.fallbacks += _skc_batch(
-            X,
-            self._fparams,
-            self._protos,
-            self.c,
-            self._n_sample,
-            self._rank,
-            self._cap,
-            self.real_valued,
-            self._fbuf,
-            self._ibuf,
-            self._full,
-            out,
+            X, self._fparams, self._protos, self._iparams, self._fbuf, self._ibuf, out
         )
         if self.real_valued:
             return out, np.broadcast_to(self.values, out.shape).copy()
