@@ -12,18 +12,24 @@ Layout of a results directory ``DIR``:
 * ``DIR/results.parquet``: all rows of the grid, in grid order, assembled at the end.
 
 A sweep killed at any point is resumed by running the same command again: runs whose row
-exists are skipped, the others are run. Both backends call the same
-:func:`~bento_gym.experiment.tasks.run_task`; results are written by the driver process, so a
-remote cluster needs no shared file system (streams are sent to the workers once).
+exists are skipped, the others are run. Ctrl-C or SIGTERM (a batch scheduler's stop) ends a
+local sweep cleanly: queued runs are cancelled and the workers shut down.
+
+Both backends call the same :func:`~bento_gym.experiment.tasks.run_task`; results are written
+by the driver process, so a remote cluster needs no shared file system (streams are sent to
+the workers once).
 """
 
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
 import json
 import os
+import signal
 import sys
-from collections.abc import Callable, Iterable
+import threading
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
@@ -106,6 +112,23 @@ def _check_stream_lengths(config: ExperimentConfig, streams: dict[int, Path]) ->
                 f"{seed}), too few for any complete return at gamma {config.gvf.gamma:g}; "
                 "use more trials"
             )
+
+
+@contextlib.contextmanager
+def _sigterm_as_interrupt() -> Iterator[None]:
+    """Let SIGTERM (a batch scheduler's stop) end a sweep as Ctrl-C does, shutting workers down."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def interrupt(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def _run_local(
@@ -244,13 +267,11 @@ def run_experiment(
         _save_run(out, result)
         bar.update()
 
-    try:
+    with bar, _sigterm_as_interrupt():
         if backend == "dask":
             _run_dask(pending, streams, scheduler, on_done)
         else:
             _run_local(pending, streams, jobs, on_done)
-    finally:
-        bar.close()
     results = read_results(out, specs)
     write_parquet_atomic(results, out / "results.parquet")
     return results
