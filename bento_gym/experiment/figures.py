@@ -167,9 +167,32 @@ def _fig4(results: pd.DataFrame, path: Path, title: str) -> None:
     bottom.axhline(STEP_BUDGET_US / 1e3, color="tab:blue", linestyle="--", label="100 ms")
     bottom.set_ylabel("median time per step (ms)")
     bottom.set_xlabel("number of features")
-    bottom.legend(fontsize="small")
+    bottom.text(
+        0.02,
+        0.97,
+        _table1_note(table1(results)),
+        transform=bottom.transAxes,
+        va="top",
+        fontsize="small",
+        bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "0.8"},
+    )
+    bottom.legend(fontsize="small", loc="center right")
     top.legend(fontsize="small")
     fig.savefig(path, dpi=110)
+
+
+def _table1_note(table: pd.DataFrame) -> str:
+    """Where each line would cross 100 ms (the paper's points I-IV), as a text box."""
+    lines = ["features within 100 ms (Table I, extrapolated):"]
+    for row in table.itertuples(index=False):
+        if row.bound == "memory":
+            where = "time does not grow: memory-bound"
+        elif np.isfinite(row.max_features_mean):
+            where = f"{row.max_features_mean:.2g}"
+        else:
+            where = "too few sizes to fit"
+        lines.append(f"{_NAMES[row.representation]} {row.dims}D: {where}")
+    return "\n".join(lines)
 
 
 def _trace_figure(results: pd.DataFrame, out: Path, path: Path) -> None:
