@@ -110,7 +110,7 @@ def plot(result: dict, path: str | Path) -> Path:
         ax.axhline(100.0, color="tab:blue", linestyle="--", linewidth=1, label="100 ms budget")
         ax.set(yscale="log", title=title, ylabel="median full step (ms)")
         if sweep == "n_features":
-            ax.set(xscale="log", xlabel="features K")
+            ax.set(xscale="log", xlabel="features (SKC: prototypes K; TC: memory size)")
         else:
             ticks = sorted(frame.loc[frame["sweep"] == "dims", "dims"].unique())
             ax.set_xscale("log", base=2)
