@@ -29,6 +29,7 @@ import os
 import signal
 import sys
 import threading
+import uuid
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import asdict
 from pathlib import Path
@@ -166,8 +167,10 @@ def _run_dask(
     with Client(scheduler) as client:
         needed = sorted({spec.stream for spec in pending})
         data = {seed: client.scatter(read_stream(streams[seed]), broadcast=True) for seed in needed}
+        # Unique keys: another sweep on the same cluster may have runs with the same ids.
+        session = uuid.uuid4().hex[:12]
         futures = [
-            client.submit(run_task, spec, data[spec.stream], key=f"bento-gym-{spec.run_id}")
+            client.submit(run_task, spec, data[spec.stream], key=f"{spec.run_id}-{session}")
             for spec in pending
         ]
         try:
