@@ -1,0 +1,22 @@
+"""The README's Python examples run as written."""
+
+import math
+import re
+from pathlib import Path
+
+import pytest
+
+README = Path(__file__).resolve().parents[1] / "README.md"
+BLOCKS = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.DOTALL)
+
+
+def test_readme_has_python_examples():
+    assert BLOCKS
+
+
+@pytest.mark.parametrize("code", BLOCKS, ids=[f"block{i}" for i in range(len(BLOCKS))])
+def test_readme_example_runs(code):
+    namespace: dict = {}
+    exec(compile(code, str(README), "exec"), namespace)
+    if "prediction" in namespace:
+        assert math.isfinite(namespace["prediction"])
