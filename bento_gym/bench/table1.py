@@ -16,19 +16,12 @@ from __future__ import annotations
 import gc
 from dataclasses import asdict, dataclass
 
+from bento_gym.paper import STEP_BUDGET_MS, TABLE1
+
 from .workloads import Setting, build, footprint_bytes, measure_step
 
-__all__ = ["PAPER", "QUICK", "SearchLimits", "measure", "report", "run", "search"]
+__all__ = ["QUICK", "SearchLimits", "measure", "report", "run", "search"]
 
-# Table I of the paper: (mean, std) of the max features computable within 100 ms, single core.
-PAPER: dict[tuple[str, int], tuple[int, int]] = {
-    ("tc", 2): (247439, 302),
-    ("tc", 8): (244496, 534),
-    ("tc", 12): (245724, 620),
-    ("skc", 2): (19333, 236),
-    ("skc", 8): (12960, 198),
-    ("skc", 12): (10883, 165),
-}
 DIMS = (2, 8, 12)
 
 
@@ -47,7 +40,7 @@ class SearchLimits:
         max_steps: most timed steps per size.
     """
 
-    budget_ms: float = 100.0
+    budget_ms: float = STEP_BUDGET_MS
     memory_bytes: int = 4 * 2**30
     start: int = 1000
     growth: float = 2.0
@@ -135,7 +128,7 @@ def search(representation: str, dims: int, limits: SearchLimits, seed: int = 0) 
         n = (fit["n_features"] + miss["n_features"]) // 2
     nothing = {"median_us": None, "p99_us": None, "encode_median_us": None, "learn_median_us": None}
     best = fit or {"n_features": 0, "bytes": 0, **nothing}
-    paper, paper_std = PAPER[(representation, dims)]
+    paper, paper_std = TABLE1[(representation, dims)]
     return {
         "representation": representation,
         "dims": dims,

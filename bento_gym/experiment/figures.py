@@ -29,21 +29,11 @@ import seaborn as sns
 from matplotlib.figure import Figure
 
 from agents import plot_predictions
+from bento_gym.paper import STEP_BUDGET_MS, TABLE1
 
-__all__ = ["PAPER_TABLE1", "STEP_BUDGET_US", "best_table", "draw_all", "markdown_table", "table1"]
+__all__ = ["best_table", "draw_all", "markdown_table", "table1"]
 
-STEP_BUDGET_US = 100_000.0
-"""The paper's real-time budget for one step: 100 ms."""
-
-PAPER_TABLE1: dict[tuple[str, int], tuple[float, float]] = {
-    ("tc", 2): (247439, 302),
-    ("tc", 8): (244496, 534),
-    ("tc", 12): (245724, 620),
-    ("skc", 2): (19333, 236),
-    ("skc", 8): (12960, 198),
-    ("skc", 12): (10883, 165),
-}
-"""Table I of Travnik & Pilarski (2017): (mean, std) of the max features within 100 ms."""
+_STEP_BUDGET_US = STEP_BUDGET_MS * 1e3
 
 _NAMES = {"tc": "TC", "skc": "SKC", "skc_real": "real-valued SKC", "kanerva": "Kanerva"}
 # Bytes per feature of the learner (weights, trace and bookkeeping, float64) and per
@@ -101,10 +91,10 @@ def table1(results: pd.DataFrame) -> pd.DataFrame:
             if np.unique(x).size < 2:
                 continue
             slope, intercept = np.polyfit(x, y, 1)
-            at_budget = (STEP_BUDGET_US - intercept) / slope if slope > 0 else np.inf
+            at_budget = (_STEP_BUDGET_US - intercept) / slope if slope > 0 else np.inf
             estimates.append(min(at_budget, cap))
         est = np.asarray(estimates, np.float64)
-        paper = PAPER_TABLE1.get((rep, int(dims)), (np.nan, np.nan))
+        paper = TABLE1.get((rep, int(dims)), (np.nan, np.nan))
         mean = float(est.mean()) if est.size else np.nan
         rows.append(
             {
@@ -164,7 +154,7 @@ def _fig4(results: pd.DataFrame, path: Path, title: str) -> None:
     top.set_ylabel(f"MAE, last 10% (return of {ok['cumulant'].iloc[0]})")
     top.set_title(f"{title}: prediction error and time per step")
     bottom.set_yscale("log")
-    bottom.axhline(STEP_BUDGET_US / 1e3, color="tab:blue", linestyle="--", label="100 ms")
+    bottom.axhline(STEP_BUDGET_MS, color="tab:blue", linestyle="--", label="100 ms")
     bottom.set_ylabel("median time per step (ms)")
     bottom.set_xlabel("number of features")
     bottom.text(

@@ -13,6 +13,7 @@ import pytest
 from bento_gym import cli
 from bento_gym.bench import latency, scaling, table1, targets, timing, workloads
 from bento_gym.commands.bench import SECTIONS
+from bento_gym.paper import TABLE1
 
 
 @pytest.fixture(scope="module")
@@ -45,10 +46,10 @@ def test_json_has_every_section_and_meta(bench_json):
 def test_table1_rows_cover_the_paper_and_are_consistent(bench_json):
     _, result = bench_json
     rows = result["table1"]
-    assert sorted((r["representation"], r["dims"]) for r in rows) == sorted(table1.PAPER)
+    assert sorted((r["representation"], r["dims"]) for r in rows) == sorted(TABLE1)
     for r in rows:
         limits = r["limits"]
-        assert r["paper"] == table1.PAPER[(r["representation"], r["dims"])][0]
+        assert r["paper"] == TABLE1[(r["representation"], r["dims"])][0]
         assert r["ratio"] == pytest.approx(r["max_features"] / r["paper"])
         assert r["bound"] in ("time", "memory")
         assert r["max_features"] > 0

@@ -19,8 +19,9 @@ from bento_gym.experiment import (
     table1,
 )
 from bento_gym.experiment.config import GVFConfig, RunOptions
-from bento_gym.experiment.figures import PAPER_TABLE1, best_table
+from bento_gym.experiment.figures import best_table
 from bento_gym.experiment.grid import RunSpec
+from bento_gym.paper import TABLE1
 from bento_gym.signals import signal_bounds
 from bento_gym.streams import read_stream, simulate_streams
 from representations import KanervaCoder, SelectiveKanervaCoder, TileCoder
@@ -189,7 +190,7 @@ def test_table1_solves_the_fitted_line_for_100_ms():
     assert skc["max_features_mean"] == pytest.approx(np.mean(expected), rel=1e-9)
     assert skc["max_features_std"] == pytest.approx(np.std(expected, ddof=1), rel=1e-9)
     assert skc["bound"] == "time" and skc["fits"] == 3 and skc["largest_run"] == 8000
-    assert skc["paper_mean"] == PAPER_TABLE1[("skc", 2)][0]
+    assert skc["paper_mean"] == TABLE1[("skc", 2)][0]
     assert skc["ratio_to_paper"] == pytest.approx(np.mean(expected) / 19333)
     # flat tile coding time: no time bound, limited by memory
     assert table.loc["tc", "bound"] == "memory"
