@@ -26,6 +26,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from agents.config import CACHE
+
 __all__: list[str] = []
 
 # rows of st
@@ -42,14 +44,14 @@ N_CNT = 6
 OK, BAD_INDEX, BAD_VALUE, BAD_CUMULANT, NEED_ROOM = range(5)
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=CACHE, inline="always")
 def _val(val, j):
     if val.shape[0] == 0:
         return 1.0
     return val[j]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=CACHE)
 def _check(idx, val, c, n):
     """Return a non-zero code if an index is outside [0, n) or a value/cumulant not finite."""
     for j in range(idx.shape[0]):
@@ -64,7 +66,7 @@ def _check(idx, val, c, n):
     return OK
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=CACHE)
 def _catch_up(rec, hist, rows, k_now, n_col, flush):
     """Carry the features ``rows`` from their epochs to ``k_now`` (a few epochs at most each).
 
@@ -97,7 +99,7 @@ def _catch_up(rec, hist, rows, k_now, n_col, flush):
         rec[row, 1] = k_now
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=CACHE)
 def _dot(rec, g, a_g, idx, val):
     """Column ``g`` of theta dotted with the (synced) features ``idx``/``val``."""
     total = 0.0
@@ -107,7 +109,7 @@ def _dot(rec, g, a_g, idx, val):
     return total
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=CACHE)
 def _new_epoch(hist, st, it, n_col):
     """Close the current epoch: record its scale and accumulators, restart at s = 1, A = 0."""
     k_now = it[CNT, K]
@@ -119,7 +121,7 @@ def _new_epoch(hist, st, it, n_col):
     st[SC, S] = 1.0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=CACHE)
 def _predict(rec, st, it, idx, val, n_col, out):
     """Each column's prediction for (synced) ``idx``; flags divergence, writes ``out``."""
     for g in range(n_col):
@@ -132,7 +134,7 @@ def _predict(rec, st, it, idx, val, n_col, out):
         out[g] = v if it[CNT, N_CNT + g] < 0 else np.nan
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=CACHE)
 def _set_current(st, it, idx, val):
     m = idx.shape[0]
     for j in range(m):
@@ -144,7 +146,7 @@ def _set_current(st, it, idx, val):
     it[CNT, BINARY] = 1 if val.shape[0] == 0 else 0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=CACHE)
 def _start(rec, hist, st, it, idx, val, out):
     """Begin an episode in the state ``idx``: clear the trace (a zero-scale epoch), predict."""
     n_col = hist.shape[1] - 1
@@ -162,7 +164,7 @@ def _start(rec, hist, st, it, idx, val, out):
     _set_current(st, it, idx, val)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=CACHE)
 def _advance(rec, hist, st, it, idx, val, c, gamma, out):
     """One transition of true online TD(lambda) into the state ``idx``; O(active * G)."""
     n_col = hist.shape[1] - 1
@@ -234,7 +236,7 @@ def _advance(rec, hist, st, it, idx, val, c, gamma, out):
     _set_current(st, it, idx, val)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=CACHE)
 def _step(rec, hist, st, it, idx, val, gamma, c_0):
     """Validate one transition's inputs, then :func:`_advance`.
 
@@ -258,7 +260,7 @@ def _step(rec, hist, st, it, idx, val, gamma, c_0):
     return st[OUT, 0]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=CACHE)
 def _start_checked(rec, hist, st, it, idx, val):
     n_col = hist.shape[1] - 1
     if it[CNT, K] + 2 > hist.shape[0] or idx.shape[0] > it.shape[1]:
@@ -270,7 +272,7 @@ def _start_checked(rec, hist, st, it, idx, val):
     return OK
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=CACHE)
 def _run(rec, hist, st, it, flat_idx, offsets, flat_val, cs, gammas, out):
     """A whole stream (ragged rows ``offsets[t]:offsets[t+1]``), inputs already validated.
 
@@ -293,7 +295,7 @@ def _run(rec, hist, st, it, flat_idx, offsets, flat_val, cs, gammas, out):
     return n_rows
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=CACHE)
 def _materialise(rec, hist, k_now, a_now, flush):
     """Dense theta (n, G) from a copy of the records, every row brought to epoch ``k_now``."""
     n = rec.shape[0]

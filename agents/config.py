@@ -7,7 +7,13 @@ when a decayed trace entry is dropped, and when a prediction counts as diverged.
 
 from __future__ import annotations
 
-__all__ = ["DIVERGENCE_FACTOR", "FLUSH_BELOW", "RENORM_BELOW"]
+import numba
+
+__all__ = ["CACHE", "DIVERGENCE_FACTOR", "FLUSH_BELOW", "RENORM_BELOW"]
+
+CACHE = not numba.config.BOUNDSCHECK
+"""Cache compiled kernels on disk, except under ``NUMBA_BOUNDSCHECK=1``: numba's cache ignores
+that flag and would load the unchecked machine code."""
 
 RENORM_BELOW: float = 1e-4
 """A new trace epoch starts when the global trace scale ``s`` drops below this.
