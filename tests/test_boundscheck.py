@@ -12,7 +12,11 @@ from pathlib import Path
 
 import pytest
 
-KERNEL_SUITES = ("tests/test_representations", "tests/test_agents")
+KERNEL_SUITES = (
+    "tests/test_representations",
+    "tests/test_agents",
+    "tests/test_bento_gym/test_sensors.py",
+)
 ROOT = Path(__file__).resolve().parents[1]
 
 

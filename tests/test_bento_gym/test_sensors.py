@@ -156,21 +156,3 @@ def test_noiseless_readings_are_exact_quantisations():
     limits = env.model.actuator_forcerange[:, 1]
     expected = np.round(np.clip(d.actuator_force / limits, -1, 1) * 1000) / 1000
     np.testing.assert_allclose(readings[:, 2], expected, atol=1e-12)
-
-
-def test_kernel_tests_pass_with_numba_boundscheck(tmp_path):
-    import os
-    import subprocess
-    import sys
-    from pathlib import Path
-
-    env = dict(os.environ, NUMBA_BOUNDSCHECK="1", NUMBA_CACHE_DIR=str(tmp_path))
-    result = subprocess.run(
-        [sys.executable, "-m", "pytest", __file__, "-q", "-x", "-k", "kernel_matches or quantised"],
-        cwd=Path(__file__).resolve().parents[2],
-        env=env,
-        capture_output=True,
-        text=True,
-    )
-    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-1000:]
-    assert " passed" in result.stdout
