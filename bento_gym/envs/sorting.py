@@ -34,6 +34,18 @@ _HOME_TOLERANCE = 0.08  # rad, per joint: the arm is back at its start pose
 _HOME_SPEED = 0.2  # rad/s, per joint
 _BIN_HALF_WIDTH = 0.06  # m, inner half width of a bin (see the MJCF)
 
+
+def _bin_frame(body) -> tuple[np.ndarray, float, np.ndarray]:
+    """A bin's centre (x, y), floor height and the rotation taking world x-y into its frame.
+
+    The bins are turned about z (see the MJCF), so a point is inside one when it lies within the
+    inner half width along the bin's own axes, and above its floor.
+    """
+    yaw = 2.0 * np.arctan2(body.quat[3], body.quat[0])
+    to_bin = np.array([[np.cos(yaw), np.sin(yaw)], [-np.sin(yaw), np.cos(yaw)]])
+    return body.pos[:2].copy(), float(body.pos[2]), to_bin
+
+
 _DEFAULT_CAMERA = {
     "distance": 1.15,
     "azimuth": 170.0,
@@ -144,10 +156,7 @@ class SortingEnv(MujocoEnv, EzPickle):
         self._object_qvel = m.jnt_dofadr[m.joint("object").id]
         self._object_start = self.init_qpos[self._object_qpos : self._object_qpos + 7].copy()
         self._unit_inertia = m.body_inertia[self._object_body] / m.body_mass[self._object_body]
-        self._bins = {
-            name: (m.body(f"bin_{name}").pos[:2].copy(), m.body(f"bin_{name}").pos[2])
-            for name in BIN_SHOULDER
-        }
+        self._bins = {name: _bin_frame(m.body(f"bin_{name}")) for name in BIN_SHOULDER}
         self._scratch = mujoco.MjData(m)
         self._readings = np.zeros((len(JOINTS), 5))
         self._signals = self._readings.reshape(-1)  # a view in SIGNALS order
@@ -183,8 +192,9 @@ class SortingEnv(MujocoEnv, EzPickle):
         return data[self._touch[0]] > 0.0 and data[self._touch[1]] > 0.0
 
     def _landing_bin(self, xyz: np.ndarray) -> str:
-        for name, (centre, floor) in self._bins.items():
-            if np.abs(xyz[:2] - centre).max() <= _BIN_HALF_WIDTH and xyz[2] < floor + 0.1:
+        for name, (centre, floor, to_bin) in self._bins.items():
+            inside = np.abs(to_bin @ (xyz[:2] - centre)).max() <= _BIN_HALF_WIDTH
+            if inside and floor <= xyz[2] < floor + 0.1:
                 return name
         return "none"
 
