@@ -19,8 +19,10 @@ from bento_gym.arm import TICK, VELOCITY_UNIT, ServoSpec
 
 __all__ = ["LOAD_UNIT", "VOLTAGE_UNIT", "ServoSensors"]
 
-LOAD_UNIT: float = 1e-3  # Present Load: ~0.1 % of maximum torque per count [EM]
-VOLTAGE_UNIT: float = 0.1  # Present Voltage: 0.1 V per unit [EM]
+_LOAD_COUNTS = 1000.0  # Present Load: ~0.1 % of maximum torque per count [EM]
+_VOLTAGE_COUNTS = 10.0  # Present Voltage: 0.1 V per unit [EM]
+LOAD_UNIT: float = 1.0 / _LOAD_COUNTS
+VOLTAGE_UNIT: float = 1.0 / _VOLTAGE_COUNTS
 
 SUPPLY_VOLTAGE = 12.0  # nominal supply [EM]
 SUPPLY_RESISTANCE = 0.15  # ohm, supply and harness shared by all servos [EST]
@@ -165,6 +167,6 @@ def _read(qpos, qvel, force, noise, params, state, out):
         # counts per unit, so a reading is the float nearest its decimal value (11.1 V).
         out[i, 0] = np.rint(position / TICK) * TICK + 0.0
         out[i, 1] = np.rint(velocity / VELOCITY_UNIT) * VELOCITY_UNIT + 0.0
-        out[i, 2] = np.rint(load * 1000.0) / 1000.0 + 0.0
+        out[i, 2] = np.rint(load * _LOAD_COUNTS) / _LOAD_COUNTS + 0.0
         out[i, 3] = np.rint(state[1, i] + params[11, i] * noise[i, 3]) + 0.0
-        out[i, 4] = np.rint(volts * 10.0) / 10.0 + 0.0
+        out[i, 4] = np.rint(volts * _VOLTAGE_COUNTS) / _VOLTAGE_COUNTS + 0.0

@@ -9,9 +9,10 @@ written by :func:`simulate_streams` keeps both in its metadata.
 
 from __future__ import annotations
 
+import itertools
 import json
 import os
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor
 from multiprocessing import get_context
 from pathlib import Path
@@ -27,6 +28,7 @@ __all__ = [
     "COLUMNS",
     "read_stream",
     "record_stream",
+    "rollout",
     "simulate_streams",
     "stream_path",
     "validate_stream",
@@ -34,6 +36,23 @@ __all__ = [
 
 COLUMNS: tuple[str, ...] = ("time", "trial", "object", "phase", *SIGNALS)
 _META_KEY = b"bento_gym"
+
+
+def rollout(env: Any, seed: int) -> Iterator[dict[str, Any]]:
+    """Play ``env``'s whole session with the scripted operator seeded by ``seed``.
+
+    Yields the ``info`` of the reset state first, then that of every step until the session is
+    truncated after its last trial.
+    """
+    from bento_gym.operator import SortingOperator
+
+    operator = SortingOperator(seed=seed)
+    obs, info = env.reset(seed=seed)
+    yield info
+    truncated = False
+    while not truncated:
+        obs, _, _, truncated, info = env.step(operator(obs, info))
+        yield info
 
 
 def record_stream(seed: int, n_trials: int = 90, **env_kwargs: Any) -> pd.DataFrame:
@@ -48,20 +67,15 @@ def record_stream(seed: int, n_trials: int = 90, **env_kwargs: Any) -> pd.DataFr
         The stream (schema in the module docstring); ``attrs["landed"]`` lists, per trial, the
         bin its object came to rest in (``"none"`` outside every bin).
     """
-    from bento_gym.envs.sorting import PHASES, SortingEnv
-    from bento_gym.operator import SortingOperator
+    from bento_gym.envs.sorting import SortingEnv
 
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
         raise TypeError(f"seed must be an int, got {type(seed).__name__}")
     env = SortingEnv(n_trials=n_trials, **env_kwargs)
-    operator = SortingOperator(seed=int(seed))
-    obs, info = env.reset(seed=int(seed))
     rows: list[np.ndarray] = []
     times, trials, objects, phases = [], [], [], []
     landed: dict[int, str | None] = {}
-    truncated = False
-    while not truncated:
-        obs, _, _, truncated, info = env.step(operator(obs, info))
+    for info in itertools.islice(rollout(env, int(seed)), 1, None):
         rows.append(env.readings)
         times.append(info["time"])
         trials.append(info["trial"])
@@ -70,7 +84,7 @@ def record_stream(seed: int, n_trials: int = 90, **env_kwargs: Any) -> pd.DataFr
         landed[info["trial"]] = info["landed"]
     env.close()
     df = pd.DataFrame(np.vstack(rows), columns=list(SIGNALS))
-    df.insert(0, "phase", pd.Series(phases, dtype=pd.CategoricalDtype(PHASES)).astype(str))
+    df.insert(0, "phase", phases)
     df.insert(0, "object", objects)
     df.insert(0, "trial", np.asarray(trials, dtype=np.int64))
     df.insert(0, "time", np.asarray(times, dtype=np.float64))

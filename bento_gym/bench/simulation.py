@@ -29,7 +29,7 @@ def _mj_step_rate(n_steps: int) -> float:
 
 def run(quick: bool = False) -> dict:
     """Time ``repeats`` simulated sessions of ``n_trials`` trials (3 x 30, or 2 x 3 quick)."""
-    from bento_gym.arm import FRAME_SKIP
+    from bento_gym.arm import CONTROL_HZ, FRAME_SKIP
     from bento_gym.bench.timing import pin_to_one_core
     from bento_gym.streams import record_stream
 
@@ -53,7 +53,7 @@ def run(quick: bool = False) -> dict:
         "target_x": TARGET_X,
         "substeps": FRAME_SKIP,
         "mj_step_per_s": steps_per_s,
-        "physics_only_x": steps_per_s / (30.0 * FRAME_SKIP),
+        "physics_only_x": steps_per_s / (CONTROL_HZ * FRAME_SKIP),
     }
 
 

@@ -11,6 +11,8 @@ import argparse
 import os
 from pathlib import Path
 
+from bento_gym.arm import CONTROL_HZ
+
 __all__ = ["configure", "main", "render_trials"]
 
 _SUFFIXES = (".gif", ".mp4")
@@ -47,26 +49,20 @@ def render_trials(
         raise ValueError(f"--out must end in {' or '.join(_SUFFIXES)}, got {path.name!r}")
     if trials < 1:
         raise ValueError(f"--trials must be >= 1, got {trials}")
-    if not 1 <= fps <= 30 or 30 % fps:
-        raise ValueError(f"--fps must divide 30 (1, 2, 3, 5, 6, 10, 15, 30), got {fps}")
+    if not 1 <= fps <= CONTROL_HZ or CONTROL_HZ % fps:
+        raise ValueError(f"--fps must divide {CONTROL_HZ} (1, 2, 3, 5, 6, 10, 15, 30), got {fps}")
     if not (16 <= width <= 1920 and 16 <= height <= 1080):
         raise ValueError(f"--width/--height must be in 16..1920 / 16..1080, got {width}x{height}")
     os.environ.setdefault("MUJOCO_GL", "egl")
     import imageio.v3 as iio
 
     from bento_gym.envs.sorting import SortingEnv
-    from bento_gym.operator import SortingOperator
+    from bento_gym.streams import rollout
 
     env = SortingEnv(n_trials=trials, render_mode="rgb_array", width=width, height=height)
-    operator = SortingOperator(seed=seed)
-    obs, info = env.reset(seed=seed)
-    frames = [env.render()]
-    truncated, step = False, 0
-    while not truncated:
-        obs, _, _, truncated, info = env.step(operator(obs, info))
-        step += 1
-        if step % (30 // fps) == 0:
-            frames.append(env.render())
+    frames = [
+        env.render() for step, _ in enumerate(rollout(env, seed)) if step % (CONTROL_HZ // fps) == 0
+    ]
     env.close()
     path.parent.mkdir(parents=True, exist_ok=True)
     if path.suffix.lower() == ".gif":
