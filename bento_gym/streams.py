@@ -22,6 +22,7 @@ import numpy as np
 import pandas as pd
 
 from bento_gym.arm import MODEL_VERSION
+from bento_gym.files import atomic_path
 from bento_gym.signals import SIGNALS
 
 __all__ = [
@@ -190,9 +191,8 @@ def _simulate_one(seed: int, n_trials: int, path: Path) -> Path:
     table = pa.Table.from_pandas(df, preserve_index=False)
     meta = dict(table.schema.metadata or {})
     meta[_META_KEY] = json.dumps(df.attrs).encode()
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    pq.write_table(table.replace_schema_metadata(meta), tmp)
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        pq.write_table(table.replace_schema_metadata(meta), tmp)
     return path
 
 

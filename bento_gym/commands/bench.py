@@ -18,6 +18,8 @@ import platform
 import time
 from pathlib import Path
 
+from bento_gym.files import atomic_path
+
 __all__ = ["SECTIONS", "configure", "main"]
 
 SECTIONS = ("table1", "latency", "coders", "learner", "simulation", "scaling")
@@ -129,10 +131,8 @@ def main(args: argparse.Namespace) -> int:
     result["meta"]["seconds"] = time.perf_counter() - started
     result["meta"]["load_average_end"] = list(os.getloadavg())
     if args.json is not None:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        partial = args.json.with_name(args.json.name + ".partial")
-        partial.write_text(json.dumps(result, indent=1, allow_nan=False) + "\n")
-        partial.replace(args.json)
+        with atomic_path(args.json) as partial:
+            partial.write_text(json.dumps(result, indent=1, allow_nan=False) + "\n")
         print(f"json: {args.json}")
     load = result["meta"]["load_average_start"][0]
     if load > 1.0:

@@ -41,6 +41,7 @@ from tqdm import tqdm
 from bento_gym.experiment.config import ExperimentConfig
 from bento_gym.experiment.grid import RunSpec, expand
 from bento_gym.experiment.tasks import run_task
+from bento_gym.files import atomic_path
 from bento_gym.streams import read_stream, simulate_streams
 
 __all__ = ["BACKENDS", "read_results", "run_experiment", "write_parquet_atomic"]
@@ -53,10 +54,8 @@ _FLOAT_COLUMNS = ("eta", "radius")
 
 def write_parquet_atomic(df: pd.DataFrame, path: Path) -> None:
     """Write ``df`` to ``path`` so that readers see the old file or the whole new one."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    df.to_parquet(tmp, index=False)
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        df.to_parquet(tmp, index=False)
 
 
 def _row_frame(row: dict[str, Any]) -> pd.DataFrame:
@@ -93,10 +92,8 @@ def _check_fingerprint(out: Path, config: ExperimentConfig) -> None:
                     f"so its runs cannot be resumed with {value}; use another --out"
                 )
         return
-    out.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(json.dumps(fingerprint, indent=2) + "\n")
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        tmp.write_text(json.dumps(fingerprint, indent=2) + "\n")
 
 
 def _check_stream_lengths(config: ExperimentConfig, streams: dict[int, Path]) -> None:
