@@ -25,14 +25,14 @@ import time
 import numba
 import numpy as np
 
-from .timing import pin_to_one_core, sample_ns, summarize_ns
+from .timing import one_core, sample_ns, summarize_ns
+from .workloads import GAMMA, LAMBDA
 
 __all__ = ["ACTIVE", "N_FEATURES", "report", "run"]
 
 N_FEATURES: tuple[int, ...] = (10**3, 10**4, 10**5, 10**6, 10**7)
 QUICK_N_FEATURES: tuple[int, ...] = (10**3, 10**5)
 ACTIVE: tuple[int, ...] = (32, 200)
-GAMMA, LAMBDA = 0.9, 0.99
 TARGET_US = 3.0
 """DESIGN.md: a learner step at 10^6 features with 32 active takes at most 3 us."""
 
@@ -147,18 +147,18 @@ def _agreement(seed: int) -> float:
 
 def run(quick: bool = False, seed: int = 0) -> dict:
     """Time sparse and dense steps for every (n_features, active) pair; JSON-serialisable."""
-    pin_to_one_core()
     sizes = QUICK_N_FEATURES if quick else N_FEATURES
     steps = 2000 if quick else 20_000
     rows = []
-    for m in ACTIVE:
-        for n in sizes:
-            gc.collect()
-            timed = _time_sparse(n, m, steps, 3 if quick else 9, seed)
-            dense_steps = int(np.clip(2e8 / (n * 8), 5, steps // 4 if quick else steps // 2))
-            timed["dense step"] = _time_dense(n, m, dense_steps, seed)
-            gc.collect()
-            rows.append({"n_features": n, "active": m, **timed})
+    with one_core():
+        for m in ACTIVE:
+            for n in sizes:
+                gc.collect()
+                timed = _time_sparse(n, m, steps, 3 if quick else 9, seed)
+                dense_steps = int(np.clip(2e8 / (n * 8), 5, steps // 4 if quick else steps // 2))
+                timed["dense step"] = _time_dense(n, m, dense_steps, seed)
+                gc.collect()
+                rows.append({"n_features": n, "active": m, **timed})
     at_target = [r for r in rows if r["active"] == 32 and r["n_features"] == 10**6]
     target = {"n_features": 10**6, "active": 32, "limit_us": TARGET_US}
     if at_target:

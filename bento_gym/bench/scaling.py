@@ -16,8 +16,10 @@ from pathlib import Path
 
 import numpy as np
 
+from bento_gym.paper import STEP_BUDGET_MS
+
 from .peers import NumpySelectiveKanerva
-from .workloads import Setting, build, learner_for, measure_step
+from .workloads import Setting, build, measure_step
 
 __all__ = ["IMPLEMENTATIONS", "plot", "report", "run"]
 
@@ -38,7 +40,6 @@ def _point(implementation: str, dims: int, k: int, quick: bool, seed: int) -> di
     if implementation == "skc-numpy":
         low, high = np.zeros(dims), np.ones(dims)
         coder = NumpySelectiveKanerva(coder.prototypes, low, high, setting.eta)
-        learner = learner_for(coder)
     measure_s, min_steps, max_steps = (0.02, 5, 200) if quick else (0.5, 21, 5001)
     measured = measure_step(coder, learner, dims, measure_s, min_steps, max_steps, seed)
     return {"implementation": implementation, "dims": dims, **measured}
@@ -107,7 +108,13 @@ def plot(result: dict, path: str | Path) -> Path:
             marker="o",
             ax=ax,
         )
-        ax.axhline(100.0, color="tab:blue", linestyle="--", linewidth=1, label="100 ms budget")
+        ax.axhline(
+            STEP_BUDGET_MS,
+            color="tab:blue",
+            linestyle="--",
+            linewidth=1,
+            label=f"{STEP_BUDGET_MS:g} ms budget",
+        )
         ax.set(yscale="log", title=title, ylabel="median full step (ms)")
         if sweep == "n_features":
             ax.set(xscale="log", xlabel="features (SKC: prototypes K; TC: memory size)")

@@ -30,21 +30,23 @@ def _mj_step_rate(n_steps: int) -> float:
 def run(quick: bool = False) -> dict:
     """Time ``repeats`` simulated sessions of ``n_trials`` trials (3 x 30, or 2 x 3 quick)."""
     from bento_gym.arm import CONTROL_HZ, FRAME_SKIP
-    from bento_gym.bench.timing import pin_to_one_core
+    from bento_gym.bench.timing import one_core
     from bento_gym.streams import record_stream
 
-    pin_to_one_core()
     n_trials, repeats = (3, 2) if quick else (30, 3)
-    record_stream(0, 1)  # warm-up: model compile, numba cache load
     runs = []
-    for seed in range(repeats):
-        start = time.perf_counter()
-        df = record_stream(seed, n_trials)
-        wall = time.perf_counter() - start
-        simulated = float(df["time"].iloc[-1])
-        runs.append({"seed": seed, "simulated_s": simulated, "wall_s": wall, "x": simulated / wall})
+    with one_core():
+        record_stream(0, 1)  # warm-up: model compile, numba cache load
+        for seed in range(repeats):
+            start = time.perf_counter()
+            df = record_stream(seed, n_trials)
+            wall = time.perf_counter() - start
+            simulated = float(df["time"].iloc[-1])
+            runs.append(
+                {"seed": seed, "simulated_s": simulated, "wall_s": wall, "x": simulated / wall}
+            )
+        steps_per_s = _mj_step_rate(3000 if quick else 30000)
     speeds = sorted(r["x"] for r in runs)
-    steps_per_s = _mj_step_rate(3000 if quick else 30000)
     return {
         "n_trials": n_trials,
         "repeats": repeats,

@@ -214,6 +214,6 @@ def measure_step(
         "median_us": summary["median_us"],
         "p99_us": summary["p99_us"],
         "max_us": summary["max_us"],
-        "encode_median_us": float(np.median(samples["encode"])) / 1e3,
-        "learn_median_us": float(np.median(samples["learn"])) / 1e3,
+        "encode_median_us": summarize_ns(samples["encode"])["median_us"],
+        "learn_median_us": summarize_ns(samples["learn"])["median_us"],
     }

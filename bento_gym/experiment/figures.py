@@ -42,8 +42,8 @@ _LEARNER_BYTES_PER_FEATURE = 32
 _PROTOTYPE_BYTES_PER_DIM = 8
 
 
-_CONFIG_COLUMNS = ("representation", "dims", "tiles", "tilings", "memory", "prototypes", "eta")
-_CONFIG_COLUMNS += ("radius",)
+_CODER_COLUMNS = ("tiles", "tilings", "memory", "prototypes", "eta", "radius")
+_CONFIG_COLUMNS = ("representation", "dims", *_CODER_COLUMNS)
 
 
 def _best_per_size(ok: pd.DataFrame) -> pd.DataFrame:
@@ -143,7 +143,7 @@ def best_table(results: pd.DataFrame) -> pd.DataFrame:
     return best.drop(columns=[c for c in config_cols[2:] if best[c].isna().all()])
 
 
-def _fig4(results: pd.DataFrame, path: Path, title: str) -> None:
+def _fig4(results: pd.DataFrame, table: pd.DataFrame, path: Path, title: str) -> None:
     ok = _ok(results)
     fig = Figure(figsize=(8, 9), layout="constrained")
     top, bottom = fig.subplots(2, 1, sharex=True)
@@ -154,13 +154,13 @@ def _fig4(results: pd.DataFrame, path: Path, title: str) -> None:
     top.set_ylabel(f"MAE, last 10% (return of {ok['cumulant'].iloc[0]})")
     top.set_title(f"{title}: prediction error and time per step")
     bottom.set_yscale("log")
-    bottom.axhline(STEP_BUDGET_MS, color="tab:blue", linestyle="--", label="100 ms")
+    bottom.axhline(STEP_BUDGET_MS, color="tab:blue", linestyle="--", label=f"{STEP_BUDGET_MS:g} ms")
     bottom.set_ylabel("median time per step (ms)")
     bottom.set_xlabel("number of features")
     bottom.text(
         0.02,
         0.97,
-        _table1_note(table1(results)),
+        _table1_note(table),
         transform=bottom.transAxes,
         va="top",
         fontsize="small",
@@ -192,7 +192,7 @@ def _trace_figure(results: pd.DataFrame, out: Path, path: Path) -> None:
     for rep, group in ok[ok["dims"] == dims].groupby("representation", sort=True):
         config = best_table(group).iloc[0]
         match = group
-        for col in ("tiles", "tilings", "memory", "prototypes", "eta", "radius"):
+        for col in _CODER_COLUMNS:
             if col in config.index and pd.notna(config[col]):
                 match = match[match[col] == config[col]]
         run = match.sort_values(["stream", "seed"]).iloc[0]
@@ -248,9 +248,10 @@ def draw_all(out: str | Path, title: str | None = None) -> list[Path]:
         raise ValueError(f"{out}/results.parquet: every run diverged; nothing to plot")
     title = title or out.name
     written = [out / "fig4.png", out / "prediction_trace.png", out / "table1", out / "best"]
-    _fig4(results, written[0], title)
+    table = table1(results)
+    _fig4(results, table, written[0], title)
     _trace_figure(results, out, written[1])
-    _write_table(table1(results), written[2])
+    _write_table(table, written[2])
     _write_table(best_table(results), written[3])
     return [written[0], written[1]] + [
         p.with_suffix(s) for p in written[2:] for s in (".md", ".csv")

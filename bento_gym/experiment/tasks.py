@@ -28,6 +28,7 @@ How a run is measured:
 
 from __future__ import annotations
 
+import functools
 import time
 from pathlib import Path
 from typing import Any
@@ -36,6 +37,7 @@ import numpy as np
 import pandas as pd
 
 from agents import TrueOnlineTD, mae_last_fraction, prediction_log, realised_return, signal_range
+from bento_gym.bench.timing import summarize_ns
 from bento_gym.experiment.grid import RunSpec
 from bento_gym.signals import SENSOR_SUBSETS, signal_bounds
 from bento_gym.streams import read_stream
@@ -54,20 +56,14 @@ TIMING_COLUMNS: tuple[str, ...] = (
 )
 """Wall-clock columns of a results row: the only ones that differ between repeats."""
 
-_STREAM_CACHE: dict[str, pd.DataFrame] = {}
-_STREAM_CACHE_SIZE = 8
+_read_stream_once = functools.lru_cache(maxsize=8)(read_stream)
 
 
 def _load_stream(stream: pd.DataFrame | str | Path) -> pd.DataFrame:
     """The stream itself, or the validated file, read once per process."""
     if isinstance(stream, pd.DataFrame):
         return stream
-    key = str(Path(stream).resolve())
-    if key not in _STREAM_CACHE:
-        if len(_STREAM_CACHE) >= _STREAM_CACHE_SIZE:
-            _STREAM_CACHE.pop(next(iter(_STREAM_CACHE)))
-        _STREAM_CACHE[key] = read_stream(key)
-    return _STREAM_CACHE[key]
+    return _read_stream_once(str(Path(stream).resolve()))
 
 
 def _make_coder(spec: RunSpec, low: np.ndarray, high: np.ndarray) -> Any:
@@ -141,9 +137,9 @@ def _time_online(
         ("learn", learn_ns[keep]),
         ("step", encode_ns[keep] + learn_ns[keep]),
     ):
-        us = ns.astype(np.float64) / 1e3
-        out[f"{name}_median_us"] = float(np.median(us))
-        out[f"{name}_p99_us"] = float(np.percentile(us, 99))
+        summary = summarize_ns(ns)
+        out[f"{name}_median_us"] = summary["median_us"]
+        out[f"{name}_p99_us"] = summary["p99_us"]
     return out
 
 
@@ -174,7 +170,8 @@ def run_task(spec: RunSpec, stream: pd.DataFrame | str | Path) -> dict[str, Any]
     returns = realised_return(cumulants, gamma)
     fraction = spec.options.eval_fraction
     mae = mae_last_fraction(predictions, returns, fraction)
-    span = signal_range(returns[np.isfinite(returns)])
+    known = np.isfinite(returns)
+    span = signal_range(returns[known])
     timing = _time_online(spec, coder, x, cumulants)
 
     row = spec.fields() | {
@@ -187,7 +184,7 @@ def run_task(spec: RunSpec, stream: pd.DataFrame | str | Path) -> dict[str, Any]
         "diverged_at": learner.diverged_at,
     }
     log = prediction_log(predictions, cumulants, returns, time=df["time"].to_numpy(np.float64))
-    complete = log[np.isfinite(log["realised_return"])]
+    complete = log[known]
     end = complete["time"].iloc[-1] if len(complete) else log["time"].iloc[-1]
     trace = complete[complete["time"] >= end - spec.options.trace_seconds].reset_index(drop=True)
     row |= timing | {"wall_s": time.perf_counter() - wall}
