@@ -401,9 +401,12 @@ def _skc_encode(x, fparams, protos, iparams, fbuf, ibuf, out):  # pragma: no cov
             status = 1
     if not done:
         _sqdist_block(protos, u, 0, K, full)
-        kth = _quickselect(full, K, c - 1)
-        # The selection reordered ``full``: recompute the distances in index order.
-        _sqdist_block(protos, u, 0, K, full)
+        if K <= n_work:  # always so for a small K, which skips the sample (n_sample == K)
+            kth = _kth_smallest(full, K, c, work)  # selects in ``work``: ``full`` stays in order
+        else:
+            kth = _quickselect(full, K, c - 1)
+            # The selection reordered ``full``: recompute the distances in index order.
+            _sqdist_block(protos, u, 0, K, full)
         _emit(full, None, K, c, kth, out, dist)
     if real:
         _stable_sort_pairs(dist, out, c, tmp, tmp_ix)
