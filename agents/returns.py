@@ -24,18 +24,9 @@ import math
 
 import numpy as np
 
+from agents.td import _stream_gamma
+
 __all__ = ["complete_returns", "mae_last_fraction", "realised_return", "signal_range"]
-
-
-def _gammas(gamma: float | np.ndarray, n: int) -> np.ndarray:
-    g = np.asarray(gamma, dtype=np.float64)
-    if g.ndim == 0:
-        g = np.full(n, float(g))
-    if g.shape != (n,):
-        raise ValueError(f"gamma must be a scalar or shape ({n},), got {g.shape}")
-    if not ((g >= 0.0) & (g <= 1.0)).all():
-        raise ValueError("gamma must lie in [0, 1] at every step")
-    return g
 
 
 def _series(x: object, name: str) -> np.ndarray:
@@ -58,7 +49,7 @@ def complete_returns(gamma: float | np.ndarray, n_steps: int, tol: float = 1e-9)
     """
     if not tol > 0:
         raise ValueError(f"tol must be > 0, got {tol}")
-    g = _gammas(gamma, n_steps)
+    g = _stream_gamma(gamma, n_steps)
     weight = np.ones(n_steps)
     if n_steps > 1:
         weight[:-1] = np.cumprod(g[:0:-1])[::-1]
@@ -82,7 +73,7 @@ def realised_return(
     c = _series(cumulants, "cumulants")
     if not np.isfinite(c).all():
         raise ValueError("cumulants must be finite")
-    g = _gammas(gamma, c.size)
+    g = _stream_gamma(gamma, c.size)
     out = np.zeros(c.size)
     acc = 0.0
     for t in range(c.size - 2, -1, -1):

@@ -433,9 +433,7 @@ def _stream_indices(indices: object) -> tuple[np.ndarray, np.ndarray, tuple[int,
     if arr.ndim != 2:
         raise ValueError(f"indices must be (T, m) or (indices_flat, offsets), got {arr.shape}")
     n_steps, m = arr.shape
-    offsets = np.arange(0, n_steps * m + 1, max(m, 1), dtype=np.int64)
-    if m == 0:
-        offsets = np.zeros(n_steps + 1, dtype=np.int64)
+    offsets = np.arange(n_steps + 1, dtype=np.int64) * m
     return arr.reshape(-1), offsets, arr.shape
 
 
