@@ -16,6 +16,7 @@ __all__ = [
     "bounds_from_box",
     "check_bounds",
     "check_int",
+    "check_out",
     "per_dim_ints",
     "raise_nan",
     "raise_status",
@@ -93,6 +94,12 @@ def as_batch(X: object, d: int) -> np.ndarray:
     if nan_rows.any():
         raise_nan("X", int(np.flatnonzero(nan_rows)[0]))
     return X
+
+
+def check_out(out: object, n: int) -> None:
+    """Raise unless ``out`` is an int64 array of shape (n,), for ``encode_into``."""
+    if not (type(out) is np.ndarray and out.dtype == np.int64 and out.shape == (n,)):
+        raise ValueError(f"out must be an int64 array of shape ({n},)")
 
 
 def raise_status(status: int, x: np.ndarray, d: int) -> None:

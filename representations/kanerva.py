@@ -18,7 +18,14 @@ from collections.abc import Sequence
 import numpy as np
 
 from ._kanerva_kernels import _kanerva_batch, _kanerva_encode, _skc_batch, _skc_encode
-from ._validation import as_batch, as_observation, check_bounds, check_int, raise_status
+from ._validation import (
+    as_batch,
+    as_observation,
+    check_bounds,
+    check_int,
+    check_out,
+    raise_status,
+)
 from .config import BLOCK, SAMPLE_HITS, SAMPLE_MIN, SAMPLE_SIGMAS
 
 __all__ = ["KanervaCoder", "SelectiveKanervaCoder"]
@@ -236,8 +243,7 @@ class SelectiveKanervaCoder(_PrototypeCoder):
         Returns ``out`` (real-valued coders: their fixed ``values`` are in ``self.values``).
         """
         x = as_observation(x, self.low.size)
-        if not (type(out) is np.ndarray and out.dtype == np.int64 and out.shape == (self.c,)):
-            raise ValueError(f"out must be a C-contiguous int64 array of shape ({self.c},)")
+        check_out(out, self.c)
         if not out.flags.c_contiguous:
             raise ValueError("out must be C-contiguous")
         self._run(x, out)

@@ -28,6 +28,7 @@ from ._validation import (
     as_observation,
     check_bounds,
     check_int,
+    check_out,
     per_dim_ints,
     raise_status,
 )
@@ -164,8 +165,7 @@ class TileCoder:
             ValueError: if ``x`` has the wrong length or contains NaN, or ``out`` is wrong.
         """
         x = as_observation(x, self.low.size)
-        if not (type(out) is np.ndarray and out.dtype == np.int64 and out.shape == (self.tilings,)):
-            raise ValueError(f"out must be an int64 array of shape ({self.tilings},)")
+        check_out(out, self.tilings)
         status = _tc_encode(x, self._fparams, self._geom, self._table, self._mode, self._mem, out)
         if status:
             raise_status(status, x, self.low.size)
