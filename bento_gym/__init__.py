@@ -25,8 +25,12 @@ for _env_id, _entry_point in (
 
 def __getattr__(name: str) -> Any:
     # The stream functions pull in pandas and MuJoCo: load them on first use.
-    if name in ("record_stream", "read_stream"):
-        from bento_gym import streams
+    if name == "record_stream":
+        from bento_gym.recording import record_stream
 
-        return getattr(streams, name)
+        return record_stream
+    if name == "read_stream":
+        from bento_gym.streams import read_stream
+
+        return read_stream
     raise AttributeError(f"module 'bento_gym' has no attribute {name!r}")

@@ -6,8 +6,12 @@ import os
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-__all__ = ["atomic_path"]
+if TYPE_CHECKING:
+    import pandas as pd
+
+__all__ = ["atomic_path", "write_parquet_atomic"]
 
 
 @contextmanager
@@ -25,3 +29,9 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
         os.replace(tmp, path)
     finally:
         tmp.unlink(missing_ok=True)
+
+
+def write_parquet_atomic(df: pd.DataFrame, path: str | os.PathLike[str]) -> None:
+    """Write ``df`` to ``path`` (no index) so that readers see the old file or the whole new one."""
+    with atomic_path(path) as tmp:
+        df.to_parquet(tmp, index=False)

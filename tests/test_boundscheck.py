@@ -1,4 +1,4 @@
-"""Re-run the kernel test suites with numba's bounds checking on.
+"""Re-run the kernel test files with numba's bounds checking on.
 
 Numba reads ``NUMBA_BOUNDSCHECK`` once, at import, so the kernels' own test suites run again in a
 fresh interpreter with it set (and a fresh compilation cache, so no kernel compiled without the
@@ -12,24 +12,36 @@ from pathlib import Path
 
 import pytest
 
-KERNEL_SUITES = (
-    "tests/test_representations",
-    "tests/test_agents",
-    "tests/test_bento_gym/test_sensors.py",
-)
+KERNEL_SUITES = {
+    "representations": (
+        "tests/test_representations/test_tile_coding.py",
+        "tests/test_representations/test_tiles3_api.py",
+        "tests/test_representations/test_kanerva.py",
+        "tests/test_representations/test_selective_kanerva.py",
+        "tests/test_representations/test_properties.py",
+    ),
+    "agents": (
+        "tests/test_agents/test_td.py",
+        "tests/test_agents/test_gvf.py",
+        "tests/test_agents/test_returns.py",
+    ),
+    "sensors": ("tests/test_bento_gym/sim/test_sensors.py",),
+}
+"""The test files that call compiled kernels, one interpreter per package (wrappers, logs and
+plots stay out: they call no kernel of their own)."""
 ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("suite", KERNEL_SUITES)
-def test_kernel_suite_passes_with_boundscheck(suite, tmp_path):
+@pytest.mark.parametrize("package", KERNEL_SUITES)
+def test_kernel_suite_passes_with_boundscheck(package, tmp_path):
     env = dict(os.environ, NUMBA_BOUNDSCHECK="1", NUMBA_CACHE_DIR=str(tmp_path / "numba-cache"))
     result = subprocess.run(
         [
             sys.executable,
             "-m",
             "pytest",
-            suite,
+            *KERNEL_SUITES[package],
             "-q",
             "-x",
             "-m",

@@ -1,4 +1,4 @@
-"""Benchmarks behind ``bento-gym bench``: one module per measurement, timing in :mod:`.timing`.
+"""Benchmarks behind ``bento-gym bench``: one module per measurement.
 
 Each measurement module exposes ``run(quick: bool = False)`` returning a JSON-serialisable
 result (a dict; for :mod:`.table1` the list of Table I rows) and ``report(result) -> str``
@@ -11,8 +11,9 @@ result (a dict; for :mod:`.table1` the list of Table I rows) and ``report(result
 - :mod:`.simulation`: simulated sorting stream speed as a multiple of real time.
 - :mod:`.scaling`: step time against K and against dimensions, and its figure.
 
-:mod:`.workloads` defines the timed online step; :mod:`.targets` checks a whole result
-against the project's performance targets.
+:mod:`.workloads` defines the timed online step; :mod:`.suite` runs the chosen sections;
+:mod:`.targets` checks a whole result against the project's performance targets. The timing
+helpers are :mod:`bento_gym.timing`, shared with the experiment layer.
 """
 
 __all__: list[str] = []

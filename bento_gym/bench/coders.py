@@ -18,8 +18,9 @@ from collections.abc import Callable
 
 import numpy as np
 
+from bento_gym.timing import sample_ns, summarize_ns
+
 from .peers import NumpySelectiveKanerva, plain_tiles3, pyfixedreps_tile_coder
-from .timing import sample_ns, summarize_ns
 from .workloads import kanerva_coder, observations, tile_coder
 
 __all__ = ["SKC", "TC", "report", "run"]

@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import gc
 
-from .timing import summarize_ns
+from bento_gym.timing import summarize_ns
+
 from .workloads import Setting, build, observations, time_steps
 
 __all__ = ["SETTINGS", "report", "run"]

@@ -25,7 +25,8 @@ import time
 import numba
 import numpy as np
 
-from .timing import one_core, sample_ns, summarize_ns
+from bento_gym.timing import one_core, sample_ns, summarize_ns
+
 from .workloads import GAMMA, LAMBDA
 
 __all__ = ["ACTIVE", "N_FEATURES", "report", "run"]

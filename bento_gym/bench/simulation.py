@@ -1,6 +1,6 @@
 """Simulation speed of the sorting session, as a multiple of real time on one core.
 
-Whole trials are simulated the way :func:`bento_gym.streams.record_stream` does (MuJoCo
+Whole trials are simulated the way :func:`bento_gym.recording.record_stream` does (MuJoCo
 physics, sensors, scripted operator, the stream DataFrame); the speed is simulated seconds per
 wall-clock second, the median over a few repeats. The raw ``mj_step`` rate of the model is
 reported beside it, so the Python overhead per control step can be read off.
@@ -30,8 +30,8 @@ def _mj_step_rate(n_steps: int) -> float:
 def run(quick: bool = False) -> dict:
     """Time ``repeats`` simulated sessions of ``n_trials`` trials (3 x 30, or 2 x 3 quick)."""
     from bento_gym.arm import CONTROL_HZ, FRAME_SKIP
-    from bento_gym.bench.timing import one_core
-    from bento_gym.streams import record_stream
+    from bento_gym.recording import record_stream
+    from bento_gym.timing import one_core
 
     n_trials, repeats = (3, 2) if quick else (30, 3)
     runs = []

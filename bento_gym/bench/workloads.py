@@ -17,9 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from agents import TrueOnlineTD
+from bento_gym.timing import summarize_ns
 from representations import SelectiveKanervaCoder, TileCoder
-
-from .timing import summarize_ns
 
 __all__ = [
     "GAMMA",

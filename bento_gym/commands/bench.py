@@ -9,20 +9,13 @@ everything as JSON (``--json``) and the scaling figure as PNG (``--figure``, by 
 from __future__ import annotations
 
 import argparse
-import datetime
-import importlib
-import importlib.metadata
 import json
-import os
-import platform
-import time
 from pathlib import Path
 
+from bento_gym.bench.suite import SECTIONS
 from bento_gym.files import atomic_path
 
 __all__ = ["SECTIONS", "configure", "main"]
-
-SECTIONS = ("table1", "latency", "coders", "learner", "simulation", "scaling")
 
 
 def _sections(text: str) -> list[str]:
@@ -70,54 +63,17 @@ def configure(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _version(distribution: str) -> str | None:
-    try:
-        return importlib.metadata.version(distribution)
-    except importlib.metadata.PackageNotFoundError:
-        return None
-
-
-def _meta(quick: bool, sections: list[str]) -> dict:
-    import numba
-    import numpy
-
-    cpu = platform.processor()
-    try:
-        with open("/proc/cpuinfo") as info:
-            cpu = next(line.split(":", 1)[1].strip() for line in info if "model name" in line)
-    except (OSError, StopIteration):
-        pass
-    return {
-        "quick": quick,
-        "sections": sections,
-        "started": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
-        "cpu": cpu,
-        "cpus_on_machine": os.cpu_count(),
-        "numba_threads": numba.get_num_threads(),
-        "python": platform.python_version(),
-        "numpy": numpy.__version__,
-        "numba": numba.__version__,
-        "pyfixedreps": _version("pyfixedreps-andnp"),
-        "load_average_start": list(os.getloadavg()),
-    }
-
-
 def main(args: argparse.Namespace) -> int:
     """Run the chosen benchmarks, print their tables, write the JSON and the figure."""
     from bento_gym.bench import targets
-    from bento_gym.bench.timing import one_core
+    from bento_gym.bench.suite import run_sections
 
-    started = time.perf_counter()
-    with one_core() as core:
-        result: dict = {"meta": {**_meta(args.quick, args.only), "core": core}}
-        for name in args.only:
-            module = importlib.import_module(f"bento_gym.bench.{name}")
-            if name == "table1" and args.memory_gib is not None:
-                result[name] = module.run(args.quick, memory_bytes=int(args.memory_gib * 2**30))
-            else:
-                result[name] = module.run(args.quick)
-            print(module.report(result[name]), end="\n\n", flush=True)
-    result["targets"] = targets.evaluate(result)
+    result = run_sections(
+        args.only,
+        args.quick,
+        memory_bytes=None if args.memory_gib is None else int(args.memory_gib * 2**30),
+        on_section=lambda name, text: print(text, end="\n\n", flush=True),
+    )
     print(targets.report(result["targets"]), flush=True)
 
     figure = args.figure or (args.json.parent / "bench_scaling.png" if args.json else None)
@@ -128,8 +84,6 @@ def main(args: argparse.Namespace) -> int:
         print(f"figure: {figure}")
     elif args.figure is not None:
         print("no figure: the scaling section was not run (see --only)")
-    result["meta"]["seconds"] = time.perf_counter() - started
-    result["meta"]["load_average_end"] = list(os.getloadavg())
     if args.json is not None:
         with atomic_path(args.json) as partial:
             partial.write_text(json.dumps(result, indent=1, allow_nan=False) + "\n")

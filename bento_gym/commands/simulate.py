@@ -30,7 +30,8 @@ def main(args: argparse.Namespace) -> int:
         raise ValueError(f"--trials must be >= 1, got {args.trials}")
     if args.jobs is not None and args.jobs < 1:
         raise ValueError(f"--jobs must be >= 1, got {args.jobs}")
-    from bento_gym.streams import read_stream, simulate_streams
+    from bento_gym.recording import simulate_streams
+    from bento_gym.streams import read_stream
 
     seeds = range(args.seed_base, args.seed_base + args.streams)
     start = time.perf_counter()

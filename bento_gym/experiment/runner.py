@@ -41,21 +41,16 @@ from tqdm import tqdm
 from bento_gym.experiment.config import ExperimentConfig
 from bento_gym.experiment.grid import RunSpec, expand
 from bento_gym.experiment.tasks import run_task
-from bento_gym.files import atomic_path
-from bento_gym.streams import read_stream, simulate_streams
+from bento_gym.files import atomic_path, write_parquet_atomic
+from bento_gym.recording import simulate_streams
+from bento_gym.streams import read_stream
 
-__all__ = ["BACKENDS", "read_results", "run_experiment", "write_parquet_atomic"]
+__all__ = ["BACKENDS", "read_results", "run_experiment"]
 
 BACKENDS: tuple[str, ...] = ("local", "dask")
 
 _INT_COLUMNS = ("tiles", "tilings", "memory", "prototypes", "diverged_at")
 _FLOAT_COLUMNS = ("eta", "radius")
-
-
-def write_parquet_atomic(df: pd.DataFrame, path: Path) -> None:
-    """Write ``df`` to ``path`` so that readers see the old file or the whole new one."""
-    with atomic_path(path) as tmp:
-        df.to_parquet(tmp, index=False)
 
 
 def _row_frame(row: dict[str, Any]) -> pd.DataFrame:

@@ -37,10 +37,10 @@ import numpy as np
 import pandas as pd
 
 from agents import TrueOnlineTD, mae_last_fraction, prediction_log, realised_return, signal_range
-from bento_gym.bench.timing import summarize_ns
 from bento_gym.experiment.grid import RunSpec
 from bento_gym.signals import SENSOR_SUBSETS, signal_bounds
 from bento_gym.streams import read_stream
+from bento_gym.timing import summarize_ns
 from representations import KanervaCoder, SelectiveKanervaCoder, TileCoder
 
 __all__ = ["TIMING_COLUMNS", "run_task"]

@@ -2,7 +2,7 @@ import imageio.v3 as iio
 import pytest
 
 from bento_gym import cli
-from bento_gym.commands.render import render_trials
+from bento_gym.rendering import render_trials
 
 
 def test_render_writes_a_gif_of_a_trial(tmp_path):

@@ -10,7 +10,7 @@ from bento_gym import SENSOR_SUBSETS, cli
 from bento_gym.experiment.config import load_config, parse_config
 from bento_gym.experiment.grid import expand
 
-CONFIGS = sorted((Path(__file__).parents[2] / "configs").glob("*.toml"))
+CONFIGS = sorted((Path(__file__).parents[3] / "configs").glob("*.toml"))
 
 BASE = """
 [streams]
@@ -49,7 +49,7 @@ def test_shipped_config_loads_and_expands(path):
 
 
 def test_paper_config_matches_section_iv():
-    config = load_config(Path(__file__).parents[2] / "configs" / "paper_icorr2017.toml")
+    config = load_config(Path(__file__).parents[3] / "configs" / "paper_icorr2017.toml")
     assert config.sensors.subsets == ("2d", "8d", "12d")
     assert len(config.streams.seeds) == 5 and config.streams.trials == 90
     assert (config.gvf.gamma, config.gvf.lam, config.gvf.alpha) == (0.9, 0.99, 0.001)

@@ -1,4 +1,4 @@
-"""Timing helpers shared by the benchmarks: per-call wall-clock samples and their summary.
+"""Timing helpers shared by the benchmarks and the experiment: per-call samples and summaries.
 
 Benchmarks report medians and tail percentiles of many samples, and ratios against a baseline
 measured in the same process, because these machines are shared and noisy.

@@ -22,11 +22,12 @@ from bento_gym.experiment.config import GVFConfig, RunOptions
 from bento_gym.experiment.figures import best_table
 from bento_gym.experiment.grid import RunSpec
 from bento_gym.paper import TABLE1
+from bento_gym.recording import simulate_streams
 from bento_gym.signals import signal_bounds
-from bento_gym.streams import read_stream, simulate_streams
+from bento_gym.streams import read_stream
 from representations import KanervaCoder, SelectiveKanervaCoder, TileCoder
 
-CONFIGS = sorted((Path(__file__).parents[2] / "configs").glob("*.toml"))
+CONFIGS = sorted((Path(__file__).parents[3] / "configs").glob("*.toml"))
 
 
 def ends(values):

@@ -10,8 +10,8 @@ import numba
 import numpy as np
 import pytest
 
-from bento_gym import cli
-from bento_gym.bench import latency, scaling, table1, targets, timing, workloads
+from bento_gym import cli, timing
+from bento_gym.bench import latency, scaling, table1, targets, workloads
 from bento_gym.commands.bench import SECTIONS
 from bento_gym.paper import TABLE1
 

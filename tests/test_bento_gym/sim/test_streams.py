@@ -7,8 +7,9 @@ import pytest
 
 from bento_gym import read_stream, record_stream
 from bento_gym.arm import BIN_SHOULDER, MODEL_VERSION, OBJECTS
+from bento_gym.recording import simulate_streams
 from bento_gym.signals import SIGNALS
-from bento_gym.streams import COLUMNS, simulate_streams, stream_path, validate_stream
+from bento_gym.streams import COLUMNS, stream_path, validate_stream
 
 
 @pytest.fixture(scope="module")

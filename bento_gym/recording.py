@@ -1,0 +1,129 @@
+"""Recording sorting sessions: the scripted operator playing the env, into streams on disk.
+
+:func:`record_stream` simulates one session into a DataFrame in the schema of
+:mod:`bento_gym.streams`; :func:`simulate_streams` writes many, in parallel processes, cached by
+seed, trial count and model version.
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+from collections.abc import Iterable, Iterator
+from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import get_context
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from bento_gym.arm import MODEL_VERSION
+from bento_gym.envs.sorting import SortingEnv
+from bento_gym.operator import SortingOperator
+from bento_gym.signals import SIGNALS
+from bento_gym.streams import read_stream_metadata, stream_path, write_stream
+
+__all__ = ["record_stream", "rollout", "simulate_streams"]
+
+
+def rollout(env: Any, seed: int) -> Iterator[dict[str, Any]]:
+    """Play ``env``'s whole session with the scripted operator seeded by ``seed``.
+
+    Yields the ``info`` of the reset state first, then that of every step until the session is
+    truncated after its last trial.
+    """
+    operator = SortingOperator(seed=seed)
+    obs, info = env.reset(seed=seed)
+    yield info
+    truncated = False
+    while not truncated:
+        obs, _, _, truncated, info = env.step(operator(obs, info))
+        yield info
+
+
+def record_stream(seed: int, n_trials: int = 90, **env_kwargs: Any) -> pd.DataFrame:
+    """Simulate one shuffled session of sorting trials with the scripted operator.
+
+    Args:
+        seed: Seeds the env (trial order, sensor noise) and the operator (its variability).
+        n_trials: Trials in the session; objects as balanced as possible, shuffled.
+        **env_kwargs: Further keyword arguments of ``BentoArm/Sorting-v0`` (e.g. ``noise``).
+
+    Returns:
+        The stream (schema in the module docstring); ``attrs["landed"]`` lists, per trial, the
+        bin its object came to rest in (``"none"`` outside every bin).
+    """
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
+        raise TypeError(f"seed must be an int, got {type(seed).__name__}")
+    env = SortingEnv(n_trials=n_trials, **env_kwargs)
+    rows: list[np.ndarray] = []
+    times, trials, objects, phases = [], [], [], []
+    landed: dict[int, str | None] = {}
+    for info in itertools.islice(rollout(env, int(seed)), 1, None):
+        rows.append(env.readings)
+        times.append(info["time"])
+        trials.append(info["trial"])
+        objects.append(info["object"])
+        phases.append(info["phase"])
+        landed[info["trial"]] = info["landed"]
+    env.close()
+    df = pd.DataFrame(np.vstack(rows), columns=list(SIGNALS))
+    df.insert(0, "phase", phases)
+    df.insert(0, "object", objects)
+    df.insert(0, "trial", np.asarray(trials, dtype=np.int64))
+    df.insert(0, "time", np.asarray(times, dtype=np.float64))
+    landed_bins = [landed[t] or "none" for t in sorted(landed)]
+    df.attrs.update(landed=landed_bins, model_version=MODEL_VERSION, seed=int(seed))
+    return df
+
+
+def _cached(path: Path) -> bool:
+    if not path.is_file():
+        return False
+    try:
+        return read_stream_metadata(path).get("model_version") == MODEL_VERSION
+    except (OSError, ValueError):  # unreadable or foreign file: simulate it again
+        return False
+
+
+def _simulate_one(seed: int, n_trials: int, path: Path) -> Path:
+    return write_stream(record_stream(seed, n_trials), path)
+
+
+def simulate_streams(
+    seeds: Iterable[int], n_trials: int, out_dir: str | os.PathLike[str], jobs: int | None = None
+) -> list[Path]:
+    """Simulate one stream per seed in parallel processes and write each as Parquet.
+
+    A file that already holds the same seed and ``n_trials`` from the same model version is
+    reused. Each file is written atomically (temporary file, then ``os.replace``).
+
+    Args:
+        seeds: One seed per stream.
+        n_trials: Trials per stream.
+        out_dir: Directory of the files (created if missing).
+        jobs: Worker processes (default: one per core, at most one per stream).
+
+    Returns:
+        The files' paths, in the order of ``seeds``.
+    """
+    seeds = [int(s) for s in seeds]
+    if isinstance(n_trials, bool) or not isinstance(n_trials, int) or n_trials < 1:
+        raise ValueError(f"n_trials must be an int >= 1, got {n_trials!r}")
+    if jobs is not None and (not isinstance(jobs, int) or jobs < 1):
+        raise ValueError(f"jobs must be an int >= 1, got {jobs!r}")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = [stream_path(out, s, n_trials) for s in seeds]
+    todo = [(s, p) for s, p in dict(zip(seeds, paths, strict=True)).items() if not _cached(p)]
+    workers = min(len(todo), jobs or os.cpu_count() or 1)
+    if workers <= 1:
+        for seed, path in todo:
+            _simulate_one(seed, n_trials, path)
+    else:
+        with ProcessPoolExecutor(workers, mp_context=get_context("spawn")) as pool:
+            futures = [pool.submit(_simulate_one, s, n_trials, p) for s, p in todo]
+            for future in futures:
+                future.result()
+    return paths

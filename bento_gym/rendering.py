@@ -1,0 +1,60 @@
+"""Rendering sorting trials to a GIF or a video, headless.
+
+Rendering uses ``MUJOCO_GL=egl`` when no GL backend is set, so it works on a machine without a
+display.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from bento_gym.arm import CONTROL_HZ
+
+__all__ = ["render_trials"]
+
+_SUFFIXES = (".gif", ".mp4")
+
+
+def render_trials(
+    out: str | os.PathLike[str],
+    seed: int = 0,
+    trials: int = 1,
+    fps: int = 10,
+    width: int = 400,
+    height: int = 300,
+) -> Path:
+    """Simulate ``trials`` sorting trials with the scripted operator and write them to ``out``.
+
+    Returns:
+        The written file's path.
+
+    Raises:
+        ValueError: For an unknown suffix or an out-of-range argument.
+    """
+    path = Path(out)
+    if path.suffix.lower() not in _SUFFIXES:
+        raise ValueError(f"--out must end in {' or '.join(_SUFFIXES)}, got {path.name!r}")
+    if trials < 1:
+        raise ValueError(f"--trials must be >= 1, got {trials}")
+    if not 1 <= fps <= CONTROL_HZ or CONTROL_HZ % fps:
+        raise ValueError(f"--fps must divide {CONTROL_HZ} (1, 2, 3, 5, 6, 10, 15, 30), got {fps}")
+    if not (16 <= width <= 1920 and 16 <= height <= 1080):
+        raise ValueError(f"--width/--height must be in 16..1920 / 16..1080, got {width}x{height}")
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    import imageio.v3 as iio
+
+    from bento_gym.envs.sorting import SortingEnv
+    from bento_gym.recording import rollout
+
+    env = SortingEnv(n_trials=trials, render_mode="rgb_array", width=width, height=height)
+    frames = [
+        env.render() for step, _ in enumerate(rollout(env, seed)) if step % (CONTROL_HZ // fps) == 0
+    ]
+    env.close()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if path.suffix.lower() == ".gif":
+        iio.imwrite(path, frames, duration=1000 / fps, loop=0)
+    else:
+        iio.imwrite(path, frames, fps=fps)
+    return path
