@@ -130,10 +130,34 @@ class KanervaCoder(_PrototypeCoder):
             raise_status(n, x, self.low.size)
         return self._out[:n].copy()
 
+    def encode_into(self, x: np.ndarray, out: np.ndarray) -> np.ndarray:
+        """Write the active indices for ``x`` into ``out`` (int64, shape (n_features,)).
+
+        Returns the view ``out[:n]`` of the ``n`` active indices (the count varies).
+        """
+        x = as_observation(x, self.low.size)
+        check_out(out, self.n_features)
+        n = _kanerva_encode(x, self._fparams, self._protos, self._r2, self._fbuf, out)
+        if n < 0:
+            raise_status(n, x, self.low.size)
+        return out[:n]
+
     def encode_batch(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Ragged active sets of each row of ``X`` (T, d): ``(indices_flat, offsets)``."""
         X = as_batch(X, self.low.size)
         return _kanerva_batch(X, self._fparams, self._protos, self._r2, self._fbuf, self._out)
+
+    def out_buffer(self) -> np.ndarray:
+        """A buffer for :meth:`encode_into`: int64, shape (n_features,), room for every prototype."""
+        return np.empty(self.n_features, dtype=np.int64)
+
+    def features(self, x: np.ndarray, out: np.ndarray | None = None) -> tuple[np.ndarray, None]:
+        """``(indices, None)`` for one observation (binary features; into ``out`` if given)."""
+        return (self.encode(x) if out is None else self.encode_into(x, out)), None
+
+    def features_batch(self, X: np.ndarray) -> tuple[tuple[np.ndarray, np.ndarray], None]:
+        """``((indices_flat, offsets), None)`` for the rows of ``X`` (T, d): the ragged form."""
+        return self.encode_batch(X), None
 
     def mean_activity(self, X: np.ndarray) -> float:
         """Mean fraction of prototypes active over the rows of ``X`` (T, d)."""
@@ -268,6 +292,25 @@ class SelectiveKanervaCoder(_PrototypeCoder):
         if self.real_valued:
             return out, np.broadcast_to(self.values, out.shape).copy()
         return out
+
+    def out_buffer(self) -> np.ndarray:
+        """A buffer for :meth:`encode_into`: int64, shape (c,)."""
+        return np.empty(self.c, dtype=np.int64)
+
+    def features(
+        self, x: np.ndarray, out: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray | None]:
+        """``(indices, values or None)`` for one observation (into ``out`` if given).
+
+        Real-valued: ``values`` is the coder's fixed per-rank :attr:`values` (not a copy).
+        """
+        indices = self.encode_into(x, self.out_buffer() if out is None else out)
+        return indices, self.values if self.real_valued else None
+
+    def features_batch(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """``(indices, values or None)`` for each row of ``X`` (T, d), both (T, c)."""
+        encoded = self.encode_batch(X)
+        return encoded if self.real_valued else (encoded, None)
 
     def __repr__(self) -> str:
         return (

@@ -189,6 +189,20 @@ class TileCoder:
         _tc_encode_batch(X, self._fparams, self._geom, self._table, self._mode, self._mem, out)
         return out
 
+    def out_buffer(self) -> np.ndarray:
+        """A buffer for :meth:`encode_into`: int64, shape (tilings,)."""
+        return np.empty(self.tilings, dtype=np.int64)
+
+    def features(
+        self, x: np.ndarray, out: np.ndarray | None = None
+    ) -> tuple[np.ndarray, None]:
+        """``(indices, None)`` for one observation (binary features; into ``out`` if given)."""
+        return (self.encode(x) if out is None else self.encode_into(x, out)), None
+
+    def features_batch(self, X: np.ndarray) -> tuple[np.ndarray, None]:
+        """``(indices, None)`` for each row of ``X`` (T, d)."""
+        return self.encode_batch(X), None
+
     def __repr__(self) -> str:
         return (
             f"TileCoder(d={self.low.size}, tiles={self.tiles.tolist()}, tilings={self.tilings}, "
