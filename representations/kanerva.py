@@ -148,7 +148,7 @@ class KanervaCoder(_PrototypeCoder):
         return _kanerva_batch(X, self._fparams, self._protos, self._r2, self._fbuf, self._out)
 
     def out_buffer(self) -> np.ndarray:
-        """A buffer for :meth:`encode_into`: int64, shape (n_features,), room for every prototype."""
+        """A buffer for :meth:`encode_into`: int64, shape (n_features,), room for all prototypes."""
         return np.empty(self.n_features, dtype=np.int64)
 
     def features(self, x: np.ndarray, out: np.ndarray | None = None) -> tuple[np.ndarray, None]:

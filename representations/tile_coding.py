@@ -193,9 +193,7 @@ class TileCoder:
         """A buffer for :meth:`encode_into`: int64, shape (tilings,)."""
         return np.empty(self.tilings, dtype=np.int64)
 
-    def features(
-        self, x: np.ndarray, out: np.ndarray | None = None
-    ) -> tuple[np.ndarray, None]:
+    def features(self, x: np.ndarray, out: np.ndarray | None = None) -> tuple[np.ndarray, None]:
         """``(indices, None)`` for one observation (binary features; into ``out`` if given)."""
         return (self.encode(x) if out is None else self.encode_into(x, out)), None
 
