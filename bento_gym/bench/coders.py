@@ -19,9 +19,10 @@ from collections.abc import Callable
 import numpy as np
 
 from bento_gym.timing import sample_ns, summarize_ns
+from representations import SelectiveKanervaCoder, TileCoder
 
 from .peers import NumpySelectiveKanerva, plain_tiles3, pyfixedreps_tile_coder
-from .workloads import kanerva_coder, observations, tile_coder
+from .workloads import observations
 
 __all__ = ["SKC", "TC", "report", "run"]
 
@@ -57,7 +58,7 @@ def run(quick: bool = False, seed: int = 0) -> dict:
 def _skc_row(n: int, seed: int) -> dict:
     dims, k, eta = SKC["dims"], SKC["n_prototypes"], SKC["eta"]
     xs = observations(dims, 1024, seed)
-    ours = kanerva_coder(dims, k, eta, seed)
+    ours = SelectiveKanervaCoder(np.zeros(dims), np.ones(dims), k, eta, seed)
     peer = NumpySelectiveKanerva(ours.prototypes, np.zeros(dims), np.ones(dims), eta)
     return _row(
         f"skc {dims}-D K={k} eta={eta}",
@@ -74,7 +75,8 @@ def _tc_rows(n: int, seed: int) -> list[dict]:
     xs = observations(dims, 1024, seed)
     # PyFixedReps has no hashing and shifts every tiling along the diagonal: compare it with
     # our dense coder with uniform offsets, which tiles the cube the same way.
-    dense = tile_coder(dims, tiles, tilings, None, offsets="uniform")
+    low, high = np.zeros(dims), np.ones(dims)
+    dense = TileCoder(low, high, tiles, tilings, memory=None, offsets="uniform")
     name = f"tc {dims}-D {tilings}x{tiles} tiles"
     dense_name = f"{name} dense, uniform"
     ours_dense = _time(dense.encode, xs, n)
@@ -91,7 +93,7 @@ def _tc_rows(n: int, seed: int) -> list[dict]:
     except ModuleNotFoundError as exc:
         rust = _row(dense_name, ours_dense, "PyFixedReps (Rust)", None, error=str(exc))
     # tiles3 with an IHT computes exactly what our default coder (hashing="table") does.
-    hashed = tile_coder(dims, tiles, tilings, memory)
+    hashed = TileCoder(low, high, tiles, tilings, memory=memory)
     plain = _row(
         f"{name} hashed into {memory}",
         _time(hashed.encode, xs, n),

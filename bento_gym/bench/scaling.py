@@ -23,7 +23,8 @@ from .workloads import Setting, build, measure_step
 
 __all__ = ["IMPLEMENTATIONS", "plot", "report", "run"]
 
-IMPLEMENTATIONS = ("skc", "skc-numpy", "tc")
+IMPLEMENTATIONS: dict[str, str] = {"skc": "skc", "skc-numpy": "skc", "tc": "tc"}
+"""Implementations timed, each with the representation whose coder (or prototypes) it uses."""
 K_SWEEP = (1_000, 3_000, 10_000, 30_000, 100_000, 300_000, 1_000_000)
 DIMS_SWEEP = (2, 4, 8, 12, 16, 24, 32, 48)
 QUICK_K_SWEEP = (1_000, 10_000, 100_000)
@@ -34,8 +35,7 @@ SWEEP_K = 8000
 
 def _point(implementation: str, dims: int, k: int, quick: bool, seed: int) -> dict:
     gc.collect()
-    representation = "tc" if implementation == "tc" else "skc"
-    setting = Setting(representation, dims, k)
+    setting = Setting(IMPLEMENTATIONS[implementation], dims, k)
     coder, learner = build(setting, seed)
     if implementation == "skc-numpy":
         low, high = np.zeros(dims), np.ones(dims)

@@ -10,15 +10,15 @@ a real arm's, it rarely revisits the features of earlier steps, so caches help l
 from __future__ import annotations
 
 import gc
-import math
 import time
 from dataclasses import dataclass
 
 import numpy as np
 
 from agents import TrueOnlineTD
+from bento_gym.experiment.coders import REPRESENTATIONS
 from bento_gym.timing import summarize_ns
-from representations import SelectiveKanervaCoder, TileCoder
+from representations import Coder
 
 __all__ = [
     "GAMMA",
@@ -26,12 +26,9 @@ __all__ = [
     "Setting",
     "build",
     "footprint_bytes",
-    "kanerva_coder",
     "learner_for",
     "measure_step",
     "observations",
-    "tc_tiles",
-    "tile_coder",
     "time_steps",
 ]
 
@@ -42,10 +39,11 @@ LAMBDA = 0.99
 
 @dataclass(frozen=True)
 class Setting:
-    """One coder configuration on the unit cube ``[0, 1]**dims``.
+    """One coder configuration on the unit cube ``[0, 1]**dims``, sized by its feature count.
 
     Attributes:
-        representation: ``"tc"`` (tile coding) or ``"skc"`` (selective Kanerva coding).
+        representation: A representation of :data:`bento_gym.experiment.coders.REPRESENTATIONS`
+            that takes part in feature-count sweeps (``"tc"``, ``"skc"``, ...).
         dims: number of input dimensions.
         n_features: TC memory size (features after hashing) or the number of SKC prototypes.
         tilings: TC tilings (the active features per step); unused by SKC.
@@ -59,57 +57,38 @@ class Setting:
     eta: float = 0.025
 
     def __post_init__(self) -> None:
-        if self.representation not in ("tc", "skc"):
-            raise ValueError(f"representation must be 'tc' or 'skc', got {self.representation!r}")
+        sized = [name for name, e in REPRESENTATIONS.items() if e.for_size is not None]
+        if self.representation not in sized:
+            raise ValueError(
+                f"representation must be one of {', '.join(sized)}, got {self.representation!r}"
+            )
         for name in ("dims", "n_features", "tilings"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
         if not 0.0 < self.eta < 1.0:
             raise ValueError(f"eta must be in (0, 1), got {self.eta}")
 
+    def params(self, seed: int = 0) -> dict:
+        """The coder's parameters, from its registry entry's ``for_size``."""
+        entry = REPRESENTATIONS[self.representation]
+        options = {"tilings": self.tilings, "eta": self.eta}
+        return entry.for_size(self.dims, self.n_features, seed, options)
+
     def label(self) -> str:
-        """Short human-readable name, e.g. ``skc 12-D K=8000``."""
-        if self.representation == "tc":
-            return f"tc {self.dims}-D {self.tilings} tilings, {self.n_features} features"
-        return f"skc {self.dims}-D K={self.n_features} eta={self.eta}"
+        """Short human-readable name, e.g. ``skc 12-D K8000__eta0.025__seed0``."""
+        entry = REPRESENTATIONS[self.representation]
+        return f"{self.representation} {self.dims}-D {entry.run_id(self.params())}"
 
 
-def tc_tiles(n_features: int, dims: int, tilings: int) -> int:
-    """Tiles per dimension so that the tilings hold at least ``n_features`` tiles (at least 2).
-
-    Hashing then folds ``tilings * tiles**dims`` tiles into ``n_features``, so every feature
-    can be reached and the memory size is the number of features, as in the paper's Table I.
-    """
-    return max(2, math.ceil((n_features / tilings) ** (1.0 / dims) - 1e-9))
-
-
-def build(setting: Setting, seed: int = 0) -> tuple[object, object]:
-    """Our coder for ``setting`` on the unit cube and a true online TD(lambda) learner for it."""
-    if setting.representation == "tc":
-        tiles = tc_tiles(setting.n_features, setting.dims, setting.tilings)
-        coder = tile_coder(setting.dims, tiles, setting.tilings, setting.n_features)
-    else:
-        coder = kanerva_coder(setting.dims, setting.n_features, setting.eta, seed)
+def build(setting: Setting, seed: int = 0) -> tuple[Coder, object]:
+    """The registry's coder for ``setting`` on the unit cube and a learner for it."""
+    entry = REPRESENTATIONS[setting.representation]
+    low, high = np.zeros(setting.dims), np.ones(setting.dims)
+    coder = entry.build(low, high, setting.params(seed))
     return coder, learner_for(coder)
 
 
-def tile_coder(
-    dims: int, tiles: int, tilings: int, memory: int | None, offsets: str = "asymmetric"
-) -> object:
-    """Our :class:`representations.TileCoder` on the unit cube.
-
-    ``memory=None`` gives every tile its own feature; otherwise tiles are hashed into
-    ``memory`` features with the coder's default, collision-free table (tiles3's IHT order).
-    """
-    return TileCoder(np.zeros(dims), np.ones(dims), tiles, tilings, memory=memory, offsets=offsets)
-
-
-def kanerva_coder(dims: int, n_prototypes: int, eta: float, seed: int) -> object:
-    """Our :class:`representations.SelectiveKanervaCoder` on the unit cube."""
-    return SelectiveKanervaCoder(np.zeros(dims), np.ones(dims), n_prototypes, eta, seed)
-
-
-def learner_for(coder: object) -> object:
+def learner_for(coder: Coder) -> object:
     """A true online TD(lambda) learner sized for ``coder`` (step size 0.1 / active features)."""
     return TrueOnlineTD(coder.n_features, alpha=0.1 / coder.n_active, lam=LAMBDA)
 

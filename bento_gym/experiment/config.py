@@ -8,9 +8,10 @@ every other table and key has a default):
 * ``[sensors]``: ``subsets``, names from :data:`bento_gym.SENSOR_SUBSETS` (``"2d"``, ...).
 * ``[gvf]``: the question and its learner: ``cumulant`` (a signal name), ``gamma``,
   ``lambda``, ``alpha``, ``alpha_per_active``.
-* ``[tile_coding]``: lists ``tiles``, ``tilings``, ``memory`` swept as a product.
-* ``[selective_kanerva]``: lists ``prototypes``, ``eta``, ``seeds``, ``real_valued``.
-* ``[kanerva]``: lists ``prototypes``, ``radius``, ``seeds``.
+* one table per representation, lists swept as a product, declared with the representation
+  in :mod:`bento_gym.experiment.coders`: ``[tile_coding]`` (``tiles``, ``tilings``,
+  ``memory``), ``[selective_kanerva]`` (``prototypes``, ``eta``, ``seeds``, ``real_valued``),
+  ``[kanerva]`` (``prototypes``, ``radius``, ``seeds``).
 * ``[run]``: ``timing_steps``, ``timing_warmup``, ``eval_fraction``, ``trace_seconds``,
   ``log_predictions``.
 
@@ -24,119 +25,44 @@ from __future__ import annotations
 import difflib
 import math
 import tomllib
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import MISSING, dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
+from bento_gym.experiment.checks import (
+    Bad,
+    boolean,
+    choice,
+    integer,
+    ints,
+    list_of,
+    real,
+    spec,
+    text,
+)
+from bento_gym.experiment.coders import REPRESENTATIONS, tables
 from bento_gym.signals import SENSOR_SUBSETS, SIGNALS
 
 __all__ = [
     "ExperimentConfig",
     "ExperimentInfo",
     "GVFConfig",
-    "KanervaConfig",
     "RunOptions",
-    "SelectiveKanervaConfig",
     "SensorsConfig",
     "StreamsConfig",
-    "TileCodingConfig",
     "load_config",
     "parse_config",
 ]
-
-
-class _Bad(Exception):
-    """A value failed its check; the message says what is allowed and what was given."""
-
-
-Check = Callable[[Any], Any]
-
-
-def _spec(check: Check, toml_key: str | None = None) -> dict[str, Any]:
-    return {"check": check, "toml_key": toml_key}
-
-
-def _is_int(v: Any) -> bool:
-    return isinstance(v, int) and not isinstance(v, bool)
-
-
-def _is_number(v: Any) -> bool:
-    return (isinstance(v, int | float)) and not isinstance(v, bool)
-
-
-def _integer(lo: int) -> Check:
-    def check(v: Any) -> int:
-        if not _is_int(v) or v < lo:
-            raise _Bad(f"expected an int >= {lo}, got {v!r}")
-        return v
-
-    return check
-
-
-def _real(lo: float, hi: float, lo_open: bool = False, hi_open: bool = False) -> Check:
-    interval = f"{'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
-
-    def check(v: Any) -> float:
-        ok = _is_number(v) and math.isfinite(v)
-        if ok:
-            ok = (v > lo if lo_open else v >= lo) and (v < hi if hi_open else v <= hi)
-        if not ok:
-            raise _Bad(f"expected a number in {interval}, got {v!r}")
-        return float(v)
-
-    return check
-
-
-def _boolean(v: Any) -> bool:
-    if not isinstance(v, bool):
-        raise _Bad(f"expected true or false, got {v!r}")
-    return v
-
-
-def _text(v: Any) -> str:
-    if not isinstance(v, str):
-        raise _Bad(f"expected a string, got {v!r}")
-    return v
-
-
-def _choice(allowed: tuple[str, ...]) -> Check:
-    def check(v: Any) -> str:
-        if v not in allowed:
-            raise _Bad(f"expected one of {', '.join(allowed)}, got {v!r}")
-        return v
-
-    return check
-
-
-def _list_of(item: Check, what: str) -> Check:
-    """A non-empty list without duplicates whose items all pass ``item``."""
-
-    def check(v: Any) -> tuple[Any, ...]:
-        if not isinstance(v, list) or not v:
-            raise _Bad(f"expected a non-empty list of {what}, got {v!r}")
-        try:
-            out = tuple(item(x) for x in v)
-        except _Bad:
-            raise _Bad(f"expected a non-empty list of {what}, got {v!r}") from None
-        if len(set(out)) != len(out):
-            raise _Bad(f"expected a list of {what} without duplicates, got {v!r}")
-        return out
-
-    return check
-
-
-def _ints(lo: int) -> Check:
-    return _list_of(_integer(lo), f"ints >= {lo}")
 
 
 @dataclass(frozen=True)
 class ExperimentInfo:
     """What the experiment is (``[experiment]``)."""
 
-    name: str = field(default="experiment", metadata=_spec(_text))
+    name: str = field(default="experiment", metadata=spec(text))
     """Short name, used in figure titles."""
-    description: str = field(default="", metadata=_spec(_text))
+    description: str = field(default="", metadata=spec(text))
     """Free text for the reader of the config."""
 
 
@@ -144,9 +70,9 @@ class ExperimentInfo:
 class StreamsConfig:
     """The simulated sorting sessions learned on (``[streams]``)."""
 
-    seeds: tuple[int, ...] = field(default=(0,), metadata=_spec(_ints(0)))
+    seeds: tuple[int, ...] = field(default=(0,), metadata=spec(ints(0)))
     """Stream seeds: each is one shuffled session of the scripted operator, simulated once."""
-    trials: int = field(default=90, metadata=_spec(_integer(1)))
+    trials: int = field(default=90, metadata=spec(integer(1)))
     """Sorting trials per session (the paper: 90, about 16 minutes at 30 Hz)."""
 
 
@@ -156,8 +82,8 @@ class SensorsConfig:
 
     subsets: tuple[str, ...] = field(
         default=("2d", "8d", "12d"),
-        metadata=_spec(
-            _list_of(_choice(tuple(SENSOR_SUBSETS)), "names from " + ", ".join(SENSOR_SUBSETS))
+        metadata=spec(
+            list_of(choice(tuple(SENSOR_SUBSETS)), "names from " + ", ".join(SENSOR_SUBSETS))
         ),
     )
     """Names of :data:`bento_gym.SENSOR_SUBSETS`, one sweep axis."""
@@ -167,90 +93,44 @@ class SensorsConfig:
 class GVFConfig:
     """The GVF question and its true online TD(lambda) learner (``[gvf]``)."""
 
-    cumulant: str = field(default="shoulder_position", metadata=_spec(_choice(SIGNALS)))
+    cumulant: str = field(default="shoulder_position", metadata=spec(choice(SIGNALS)))
     """Signal whose discounted future is predicted (any of :data:`bento_gym.SIGNALS`)."""
-    gamma: float = field(default=0.9, metadata=_spec(_real(0.0, 1.0, hi_open=True)))
+    gamma: float = field(default=0.9, metadata=spec(real(0.0, 1.0, hi_open=True)))
     """Constant continuation; 1 / (1 - gamma) steps is the time scale (0.9: 10 steps)."""
-    lam: float = field(default=0.99, metadata=_spec(_real(0.0, 1.0), toml_key="lambda"))
+    lam: float = field(default=0.99, metadata=spec(real(0.0, 1.0), toml_key="lambda"))
     """Trace decay lambda (TOML key ``lambda``)."""
-    alpha: float = field(default=0.001, metadata=_spec(_real(0.0, 1.0, lo_open=True)))
+    alpha: float = field(default=0.001, metadata=spec(real(0.0, 1.0, lo_open=True)))
     """Step size (the paper's raw 0.001, not divided by the active count unless asked)."""
-    alpha_per_active: bool = field(default=False, metadata=_spec(_boolean))
+    alpha_per_active: bool = field(default=False, metadata=spec(boolean))
     """Divide ``alpha`` by the number of active features."""
-
-
-@dataclass(frozen=True)
-class TileCodingConfig:
-    """Tile coding configurations, the product of the lists (``[tile_coding]``)."""
-
-    tiles: tuple[int, ...] = field(metadata=_spec(_ints(1)))
-    """Tiles per dimension of each tiling."""
-    tilings: tuple[int, ...] = field(metadata=_spec(_ints(1)))
-    """Number of offset tilings (the active count)."""
-    memory: tuple[int, ...] = field(metadata=_spec(_ints(1)))
-    """Hashing memory sizes (features); a tiling with fewer tiles than this is not hashed."""
-
-
-@dataclass(frozen=True)
-class SelectiveKanervaConfig:
-    """Selective Kanerva coding configurations (``[selective_kanerva]``)."""
-
-    prototypes: tuple[int, ...] = field(metadata=_spec(_ints(1)))
-    """Numbers of prototypes K (= features)."""
-    eta: tuple[float, ...] = field(
-        default=(0.025,),
-        metadata=_spec(_list_of(_real(0.0, 1.0, True, True), "numbers in (0, 1)")),
-    )
-    """Activation ratios: the floor(K * eta) nearest prototypes are active."""
-    seeds: tuple[int, ...] = field(default=(0,), metadata=_spec(_ints(0)))
-    """Prototype seeds."""
-    real_valued: tuple[bool, ...] = field(
-        default=(False,), metadata=_spec(_list_of(_boolean, "booleans"))
-    )
-    """Binary features, or real-valued ones linear in rank (1 for the nearest, 1/c the c-th)."""
-
-
-@dataclass(frozen=True)
-class KanervaConfig:
-    """Kanerva coding configurations (``[kanerva]``)."""
-
-    prototypes: tuple[int, ...] = field(metadata=_spec(_ints(1)))
-    """Numbers of prototypes K (= features)."""
-    radius: tuple[float, ...] = field(
-        metadata=_spec(_list_of(_real(0.0, math.inf, lo_open=True), "numbers > 0"))
-    )
-    """Activation radii in the unit cube's Euclidean metric."""
-    seeds: tuple[int, ...] = field(default=(0,), metadata=_spec(_ints(0)))
-    """Prototype seeds."""
 
 
 @dataclass(frozen=True)
 class RunOptions:
     """How each run is measured and what it writes (``[run]``)."""
 
-    timing_steps: int = field(default=2000, metadata=_spec(_integer(1)))
+    timing_steps: int = field(default=2000, metadata=spec(integer(1)))
     """Online steps (encode one observation + one learner step) timed per run."""
-    timing_warmup: int = field(default=100, metadata=_spec(_integer(0)))
+    timing_warmup: int = field(default=100, metadata=spec(integer(0)))
     """Online steps run untimed before the timed ones."""
-    eval_fraction: float = field(default=0.1, metadata=_spec(_real(0.0, 1.0, lo_open=True)))
+    eval_fraction: float = field(default=0.1, metadata=spec(real(0.0, 1.0, lo_open=True)))
     """Fraction of the stream, at its end, on which the MAE is measured (the paper: 10%)."""
-    trace_seconds: float = field(default=30.0, metadata=_spec(_real(0.0, math.inf, True)))
+    trace_seconds: float = field(default=30.0, metadata=spec(real(0.0, math.inf, True)))
     """Seconds at the end of each stream kept as a prediction trace for the figure."""
-    log_predictions: bool = field(default=False, metadata=_spec(_boolean))
+    log_predictions: bool = field(default=False, metadata=spec(boolean))
     """Also write every run's whole per-step prediction log to ``DIR/logs/``."""
 
 
-_SECTIONS: dict[str, tuple[type, bool]] = {
-    "experiment": (ExperimentInfo, False),
-    "streams": (StreamsConfig, True),
-    "sensors": (SensorsConfig, False),
-    "gvf": (GVFConfig, False),
-    "tile_coding": (TileCodingConfig, False),
-    "selective_kanerva": (SelectiveKanervaConfig, False),
-    "kanerva": (KanervaConfig, False),
-    "run": (RunOptions, False),
-}
-_REPRESENTATIONS = ("tile_coding", "selective_kanerva", "kanerva")
+def _sections() -> dict[str, tuple[type, bool]]:
+    """Every table a config may have -> (its dataclass, whether it is required)."""
+    return {
+        "experiment": (ExperimentInfo, False),
+        "streams": (StreamsConfig, True),
+        "sensors": (SensorsConfig, False),
+        "gvf": (GVFConfig, False),
+        **{table: (cls, False) for table, cls in tables().items()},
+        "run": (RunOptions, False),
+    }
 
 
 @dataclass(frozen=True)
@@ -265,12 +145,9 @@ class ExperimentConfig:
     """Observed sensor subsets."""
     gvf: GVFConfig = GVFConfig()
     """The question and learner."""
-    tile_coding: TileCodingConfig | None = None
-    """Tile coding sweep, if any."""
-    selective_kanerva: SelectiveKanervaConfig | None = None
-    """Selective Kanerva sweep, if any."""
-    kanerva: KanervaConfig | None = None
-    """Kanerva sweep, if any."""
+    tables: Mapping[str, Any] = field(default_factory=dict)
+    """Representation tables present, by table name (``"tile_coding"``, ...), each its sweep
+    (see :func:`bento_gym.experiment.coders.tables`)."""
     run: RunOptions = RunOptions()
     """Measurement options."""
 
@@ -299,20 +176,18 @@ def _build_section(source: str, name: str, cls: type, table: Any) -> Any:
             continue
         try:
             kwargs[f.name] = f.metadata["check"](table[key])
-        except _Bad as exc:
+        except Bad as exc:
             raise ValueError(f"{where}.{key}: {exc}") from None
     return cls(**kwargs)
 
 
-def _check_consistency(source: str, config: ExperimentConfig) -> None:
-    skc = config.selective_kanerva
-    if skc is not None:
-        k, eta = min(skc.prototypes), min(skc.eta)
-        if math.floor(k * eta) < 1:
-            raise ValueError(
-                f"{source}: [selective_kanerva].eta: floor(prototypes * eta) must be >= 1 "
-                f"for every pair, got prototypes={k}, eta={eta:g}"
-            )
+def _check_consistency(source: str, tables: Mapping[str, Any]) -> None:
+    for entry in REPRESENTATIONS.values():
+        if entry.check is not None and entry.table in tables:
+            try:
+                entry.check(tables[entry.table])
+            except Bad as exc:
+                raise ValueError(f"{source}: [{entry.table}].{exc}") from None
 
 
 def parse_config(data: Mapping[str, Any], source: str = "<config>") -> ExperimentConfig:
@@ -328,26 +203,28 @@ def parse_config(data: Mapping[str, Any], source: str = "<config>") -> Experimen
     Raises:
         ValueError: One line naming ``source``, the table and key, and what is allowed.
     """
+    known = _sections()
     for name in data:
-        if name not in _SECTIONS:
-            allowed = list(_SECTIONS)
+        if name not in known:
+            allowed = list(known)
             raise ValueError(
                 f"{source}: [{name}]: unknown table{_suggest(name, allowed)}; "
                 f"allowed: {', '.join(allowed)}"
             )
     sections = {}
-    for name, (cls, required) in _SECTIONS.items():
+    for name, (cls, required) in known.items():
         if name in data:
             sections[name] = _build_section(source, name, cls, data[name])
         elif required:
             raise ValueError(f"{source}: [{name}]: missing (required)")
-    if not any(name in sections for name in _REPRESENTATIONS):
+    present = {name: sections.pop(name) for name in tables() if name in sections}
+    if not present:
         raise ValueError(
             f"{source}: no representation table; expected at least one of "
-            + ", ".join(f"[{n}]" for n in _REPRESENTATIONS)
+            + ", ".join(f"[{n}]" for n in tables())
         )
-    config = ExperimentConfig(**sections)
-    _check_consistency(source, config)
+    _check_consistency(source, present)
+    config = ExperimentConfig(**sections, tables=present)
     return config
 
 

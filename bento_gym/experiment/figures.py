@@ -29,26 +29,29 @@ import seaborn as sns
 from matplotlib.figure import Figure
 
 from agents import plot_predictions
+from bento_gym.experiment.coders import REPRESENTATIONS, param_columns
 from bento_gym.paper import STEP_BUDGET_MS, TABLE1
 
 __all__ = ["best_table", "draw_all", "markdown_table", "table1"]
 
 _STEP_BUDGET_US = STEP_BUDGET_MS * 1e3
 
-_NAMES = {"tc": "TC", "skc": "SKC", "skc_real": "real-valued SKC", "kanerva": "Kanerva"}
-# Bytes per feature of the learner (weights, trace and bookkeeping, float64) and per
-# prototype coordinate (SKC stores prototypes compactly): a cap on what can be held in RAM.
+# Bytes per feature of the learner (weights, trace and bookkeeping, float64); the coder's own
+# come from its registry entry: a cap on what can be held in RAM.
 _LEARNER_BYTES_PER_FEATURE = 32
-_PROTOTYPE_BYTES_PER_DIM = 8
 
 
-_CODER_COLUMNS = ("tiles", "tilings", "memory", "prototypes", "eta", "radius")
-_CONFIG_COLUMNS = ("representation", "dims", *_CODER_COLUMNS)
+def _coder_columns() -> tuple[str, ...]:
+    return tuple(name for name in param_columns() if name != "seed")
+
+
+def _config_columns() -> tuple[str, ...]:
+    return ("representation", "dims", *_coder_columns())
 
 
 def _best_per_size(ok: pd.DataFrame) -> pd.DataFrame:
     """The runs of the lowest-mean-MAE configuration at each representation x dims x size."""
-    rows = ok[list(_CONFIG_COLUMNS)].itertuples(index=False, name=None)
+    rows = ok[list(_config_columns())].itertuples(index=False, name=None)
     key = pd.Series([str(row) for row in rows], index=ok.index)
     mean = key.map(ok.groupby(key)["mae"].mean())
     best = mean.groupby([ok["representation"], ok["dims"], ok["n_features"]]).idxmin()
@@ -57,16 +60,16 @@ def _best_per_size(ok: pd.DataFrame) -> pd.DataFrame:
 
 def _ok(results: pd.DataFrame) -> pd.DataFrame:
     ok = results[~results["diverged"]].copy()
-    ok["coder"] = ok["representation"].map(_NAMES)
+    ok["coder"] = ok["representation"].map(lambda name: REPRESENTATIONS[name].label)
     ok["step_ms"] = ok["step_median_us"] / 1e3
     return ok
 
 
 def _memory_cap(representation: str, dims: int) -> int:
     ram = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
-    per_feature = _LEARNER_BYTES_PER_FEATURE
-    if representation != "tc":
-        per_feature += _PROTOTYPE_BYTES_PER_DIM * dims
+    per_feature = _LEARNER_BYTES_PER_FEATURE + REPRESENTATIONS[representation].bytes_per_feature(
+        dims
+    )
     return int(ram // per_feature)
 
 
@@ -123,7 +126,7 @@ def best_table(results: pd.DataFrame) -> pd.DataFrame:
         One row per representation x dims with the configuration, its feature count, MAE
         mean and standard error over seeds and streams, step time, and diverged-run count.
     """
-    config_cols = list(_CONFIG_COLUMNS)
+    config_cols = list(_config_columns())
     ok = _ok(results)
     stats = (
         ok.groupby(config_cols, dropna=False)
@@ -181,7 +184,7 @@ def _table1_note(table: pd.DataFrame) -> str:
             where = f"{row.max_features_mean:.2g}"
         else:
             where = "too few sizes to fit"
-        lines.append(f"{_NAMES[row.representation]} {row.dims}D: {where}")
+        lines.append(f"{REPRESENTATIONS[row.representation].label} {row.dims}D: {where}")
     return "\n".join(lines)
 
 
@@ -192,7 +195,7 @@ def _trace_figure(results: pd.DataFrame, out: Path, path: Path) -> None:
     for rep, group in ok[ok["dims"] == dims].groupby("representation", sort=True):
         config = best_table(group).iloc[0]
         match = group
-        for col in _CODER_COLUMNS:
+        for col in _coder_columns():
             if col in config.index and pd.notna(config[col]):
                 match = match[match[col] == config[col]]
         run = match.sort_values(["stream", "seed"]).iloc[0]
@@ -203,7 +206,7 @@ def _trace_figure(results: pd.DataFrame, out: Path, path: Path) -> None:
         trace = pd.read_parquet(out / "traces" / f"{run['run_id']}.parquet")
         plot_predictions(trace, ax=ax, seconds=None)
         ax.set_title(
-            f"{_NAMES[rep]} {dims}D, {int(run['n_features'])} features "
+            f"{REPRESENTATIONS[rep].label} {dims}D, {int(run['n_features'])} features "
             f"(stream {int(run['stream'])}): MAE {run['mae']:.4f}"
         )
     fig.savefig(path, dpi=110)

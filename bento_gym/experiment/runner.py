@@ -38,6 +38,7 @@ from typing import Any
 import pandas as pd
 from tqdm import tqdm
 
+from bento_gym.experiment.coders import param_columns
 from bento_gym.experiment.config import ExperimentConfig
 from bento_gym.experiment.grid import RunSpec, expand
 from bento_gym.experiment.tasks import run_task
@@ -49,17 +50,14 @@ __all__ = ["BACKENDS", "read_results", "run_experiment"]
 
 BACKENDS: tuple[str, ...] = ("local", "dask")
 
-_INT_COLUMNS = ("tiles", "tilings", "memory", "prototypes", "diverged_at")
-_FLOAT_COLUMNS = ("eta", "radius")
-
 
 def _row_frame(row: dict[str, Any]) -> pd.DataFrame:
     """One results row with fixed dtypes (nullable ints for fields a coder does not have)."""
     frame = pd.DataFrame([row])
-    for col in _INT_COLUMNS:
-        frame[col] = frame[col].astype("Int64")
-    for col in _FLOAT_COLUMNS:
-        frame[col] = frame[col].astype("float64")
+    for col, kind in param_columns().items():
+        if col != "seed":
+            frame[col] = frame[col].astype("Int64" if kind is int else "float64")
+    frame["diverged_at"] = frame["diverged_at"].astype("Int64")
     return frame
 
 

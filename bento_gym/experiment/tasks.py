@@ -18,9 +18,9 @@ How a run is measured:
 * Time per step: a second, fresh learner is driven online, as on the arm: for each of the
   first ``timing_warmup + timing_steps`` steps, encode one observation, then one learner
   ``step``, each timed with :func:`time.perf_counter_ns` (encoding into a preallocated
-  buffer where the coder offers ``encode_into``, as a real-time loop would); the warm-up
-  steps are dropped and
-  the median and 99th percentile of encode, learn and their sum are reported in microseconds.
+  buffer with the coder's ``features(x, out)``, as a real-time loop would); the warm-up
+  steps are dropped and the median and 99th percentile of encode, learn and their sum are
+  reported in microseconds.
 * Coders get their bounds from the Sorting env's observation space
   (:func:`bento_gym.signals.signal_bounds`, the servos' physical limits), never from the
   stream's own min/max, so learning is honestly online.
@@ -37,11 +37,12 @@ import numpy as np
 import pandas as pd
 
 from agents import TrueOnlineTD, mae_last_fraction, prediction_log, realised_return, signal_range
+from bento_gym.experiment.coders import mean_active
 from bento_gym.experiment.grid import RunSpec
 from bento_gym.signals import SENSOR_SUBSETS, signal_bounds
 from bento_gym.streams import read_stream
 from bento_gym.timing import summarize_ns
-from representations import KanervaCoder, SelectiveKanervaCoder, TileCoder
+from representations import Coder
 
 __all__ = ["TIMING_COLUMNS", "run_task"]
 
@@ -66,66 +67,30 @@ def _load_stream(stream: pd.DataFrame | str | Path) -> pd.DataFrame:
     return _read_stream_once(str(Path(stream).resolve()))
 
 
-def _make_coder(spec: RunSpec, low: np.ndarray, high: np.ndarray) -> Any:
-    if spec.representation == "tc":
-        return TileCoder(low, high, tiles=spec.tiles, tilings=spec.tilings, memory=spec.memory)
-    if spec.representation == "kanerva":
-        return KanervaCoder(low, high, spec.prototypes, spec.radius, spec.seed)
-    return SelectiveKanervaCoder(
-        low,
-        high,
-        spec.prototypes,
-        spec.eta,
-        spec.seed,
-        real_valued=spec.representation == "skc_real",
-    )
-
-
 def _make_learner(spec: RunSpec, n_features: int) -> TrueOnlineTD:
     return TrueOnlineTD(
         n_features, spec.gvf.alpha, spec.gvf.lam, alpha_per_active=spec.gvf.alpha_per_active
     )
 
 
-def _features(spec: RunSpec, encoded: Any) -> tuple[Any, np.ndarray | None]:
-    """Split a coder's output into the learner's ``indices`` and ``values`` arguments."""
-    if spec.representation == "skc_real":
-        return encoded[0], encoded[1]
-    return encoded, None
-
-
-def _mean_active(spec: RunSpec, indices: Any) -> float:
-    if spec.representation == "kanerva":
-        return float(np.diff(indices[1]).mean())
-    return float(np.shape(indices)[1])
-
-
-def _online_encoder(spec: RunSpec, coder: Any) -> Any:
-    """``x -> (indices, values)`` as a real-time loop would call it (no allocation if possible)."""
-    if spec.representation == "kanerva":
-        return lambda x: (coder.encode(x), None)
-    out = np.empty(coder.n_active, np.int64)
-    values = coder.values if spec.representation == "skc_real" else None
-    return lambda x: (coder.encode_into(x, out), values)
-
-
 def _time_online(
-    spec: RunSpec, coder: Any, x: np.ndarray, cumulants: np.ndarray
+    spec: RunSpec, coder: Coder, x: np.ndarray, cumulants: np.ndarray
 ) -> dict[str, float]:
     """Median and p99 (us) of encode, learn and whole online steps over the first steps."""
     opts = spec.options
     n = min(len(x), opts.timing_warmup + opts.timing_steps + 1)
     warmup = min(opts.timing_warmup, max(n - 2, 0))
     learner = _make_learner(spec, coder.n_features)
-    encode = _online_encoder(spec, coder)
+    out = coder.out_buffer()
+    features = coder.features
     gamma = spec.gvf.gamma
     clock = time.perf_counter_ns
     encode_ns = np.zeros(n, np.int64)
     learn_ns = np.zeros(n, np.int64)
-    learner.start(*encode(x[0]))
+    learner.start(*features(x[0], out))
     for t in range(1, n):
         t0 = clock()
-        indices, values = encode(x[t])
+        indices, values = features(x[t], out)
         t1 = clock()
         learner.step(cumulants[t], gamma, indices, values)
         learn_ns[t] = clock() - t1
@@ -161,9 +126,9 @@ def run_task(spec: RunSpec, stream: pd.DataFrame | str | Path) -> dict[str, Any]
     x = np.ascontiguousarray(df[list(SENSOR_SUBSETS[spec.sensors])].to_numpy(np.float64))
     cumulants = np.ascontiguousarray(df[spec.gvf.cumulant].to_numpy(np.float64))
     low, high = signal_bounds(SENSOR_SUBSETS[spec.sensors])
-    coder = _make_coder(spec, low, high)
+    coder = spec.entry.build(low, high, spec.coder_params)
 
-    indices, values = _features(spec, coder.encode_batch(x))
+    indices, values = coder.features_batch(x)
     learner = _make_learner(spec, coder.n_features)
     gamma = spec.gvf.gamma
     predictions = learner.run(indices, cumulants, gamma, values=values)
@@ -176,7 +141,7 @@ def run_task(spec: RunSpec, stream: pd.DataFrame | str | Path) -> dict[str, Any]
 
     row = spec.fields() | {
         "n_features": int(coder.n_features),
-        "active_features": _mean_active(spec, indices),
+        "active_features": mean_active(spec.entry, indices),
         "n_steps": len(df),
         "mae": mae,
         "mae_normalised": mae / span,

@@ -13,6 +13,7 @@ import pytest
 from bento_gym import cli, timing
 from bento_gym.bench import latency, scaling, table1, targets, workloads
 from bento_gym.commands.bench import SECTIONS
+from bento_gym.experiment.coders import tc_tiles
 from bento_gym.paper import TABLE1
 
 
@@ -253,7 +254,7 @@ def test_footprint_counts_each_array_once_one_level_deep():
 
 def test_tc_tiles_reach_the_requested_features():
     for n, d, m in [(10**6, 2, 16), (10**8, 12, 16), (100, 8, 16), (5000, 3, 8)]:
-        tiles = workloads.tc_tiles(n, d, m)
+        tiles = tc_tiles(n, d, m)
         assert tiles >= 2 and m * tiles**d >= n
         assert tiles == 2 or m * (tiles - 1) ** d < n
 

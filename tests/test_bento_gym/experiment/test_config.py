@@ -53,7 +53,7 @@ def test_paper_config_matches_section_iv():
     assert config.sensors.subsets == ("2d", "8d", "12d")
     assert len(config.streams.seeds) == 5 and config.streams.trials == 90
     assert (config.gvf.gamma, config.gvf.lam, config.gvf.alpha) == (0.9, 0.99, 0.001)
-    skc = config.selective_kanerva
+    skc = config.tables["selective_kanerva"]
     assert min(skc.prototypes) == 1000 and max(skc.prototypes) == 20000
     assert skc.eta == (0.025,) and len(skc.seeds) == 5
 
@@ -67,10 +67,8 @@ def test_grid_is_the_product_of_the_lists(tmp_path):
     assert sum(s.representation == "tc" for s in specs) == n_tc
     spec = next(s for s in specs if s.representation == "skc" and s.sensors == "12d")
     assert spec.dims == len(SENSOR_SUBSETS["12d"])
-    assert (
-        spec.run_id
-        == f"skc__12d__K{spec.prototypes}__eta0.025__seed{spec.seed}__stream{spec.stream}"
-    )
+    k, seed = spec.coder_params["prototypes"], spec.coder_params["seed"]
+    assert spec.run_id == f"skc__12d__K{k}__eta0.025__seed{seed}__stream{spec.stream}"
 
 
 def test_defaults_are_the_papers(tmp_path):

@@ -40,19 +40,17 @@ def tiny(config):
 
     7 trials (about 2300 steps) leave ~200 complete returns in the scored last 10%.
     """
-    sweeps = {}
-    for name in ("tile_coding", "selective_kanerva", "kanerva"):
-        block = getattr(config, name)
-        if block is not None:
-            lists = {f.name: ends(getattr(block, f.name)) for f in dataclasses.fields(block)}
-            if "seeds" in lists:
-                lists["seeds"] = lists["seeds"][:1]
-            sweeps[name] = dataclasses.replace(block, **lists)
+    tables = {}
+    for name, block in config.tables.items():
+        lists = {f.name: ends(getattr(block, f.name)) for f in dataclasses.fields(block)}
+        if "seeds" in lists:
+            lists["seeds"] = lists["seeds"][:1]
+        tables[name] = dataclasses.replace(block, **lists)
     return dataclasses.replace(
         config,
         streams=dataclasses.replace(config.streams, seeds=config.streams.seeds[:1], trials=7),
         run=dataclasses.replace(config.run, timing_steps=50, timing_warmup=5, trace_seconds=5.0),
-        **sweeps,
+        tables=tables,
     )
 
 
@@ -69,7 +67,8 @@ def stream(streams):
 
 def spec(representation, **kwargs):
     options = RunOptions(timing_steps=20, timing_warmup=2, trace_seconds=4.0, log_predictions=True)
-    return RunSpec(representation, "8d", 0, 7, kwargs.pop("gvf", GVFConfig()), options, **kwargs)
+    gvf = kwargs.pop("gvf", GVFConfig())
+    return RunSpec(representation, tuple(kwargs.items()), "8d", 0, 7, gvf, options)
 
 
 def test_run_task_metrics_are_what_they_claim(stream):

@@ -1,0 +1,284 @@
+"""The registry of representations: everything the experiment layer and the bench know of a coder.
+
+Each :class:`Representation` declares, in one place, its config table and sweep keys, how its
+table expands into runs, how to build the coder from input bounds, its run id, its relative
+cost, its memory beyond the learner, and the form its features come out in. Grid, tasks,
+figures and bench look entries up in :data:`REPRESENTATIONS` and never test a representation's
+name. Adding a representation is one :func:`register` call here (plus its tests).
+
+Coders built here satisfy :class:`representations.Coder`: ``features_batch(X)`` always returns
+``(indices, values_or_None)``, the learner's two arguments.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Callable, Iterator, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from bento_gym.experiment.checks import Bad, boolean, ints, list_of, real, spec
+from representations import Coder, KanervaCoder, SelectiveKanervaCoder, TileCoder
+
+__all__ = [
+    "OUTPUTS",
+    "REPRESENTATIONS",
+    "KanervaConfig",
+    "Representation",
+    "SelectiveKanervaConfig",
+    "TileCodingConfig",
+    "mean_active",
+    "param_columns",
+    "register",
+    "tables",
+    "tc_tiles",
+]
+
+Params = Mapping[str, Any]
+
+OUTPUTS: tuple[str, ...] = ("indices", "indices+values", "ragged")
+"""Forms of ``features_batch``'s indices: (T, n) with no values, (T, n) with (T, n) values, or
+the ragged ``(indices_flat, offsets)`` of a coder whose active count varies."""
+
+
+@dataclass(frozen=True)
+class Representation:
+    """One representation, as the experiment layer and the bench see it."""
+
+    name: str
+    """Value of the ``representation`` column and the first part of its run ids."""
+    label: str
+    """Name in figures and tables."""
+    table: str
+    """The TOML table whose sweep produces its runs."""
+    config: type
+    """Frozen dataclass of that table (fields carry their checks, see :mod:`.checks`)."""
+    params: dict[str, type]
+    """Its parameters, each a column of the results, with the column's type."""
+    expand: Callable[[Any], Iterator[dict[str, Any]]]
+    """The table's config -> the parameters of each of its runs."""
+    build: Callable[[np.ndarray, np.ndarray, Params], Coder]
+    """``(low, high, params) -> coder``."""
+    run_id: Callable[[Params], str]
+    """The parameters' part of a run id (file-name safe)."""
+    cost: Callable[[Params, int], float]
+    """Rough relative cost of a run at a dimension (to start expensive runs first)."""
+    output: str
+    """One of :data:`OUTPUTS`."""
+    bytes_per_feature: Callable[[int], int] = field(default=lambda dims: 0)
+    """Memory the coder holds per feature at a dimension, beyond the learner's."""
+    for_size: Callable[[int, int, int, Params], dict[str, Any]] | None = None
+    """``(dims, n_features, seed, options) -> params`` for the bench's sweeps over feature
+    counts, if it takes part in them; ``options`` holds the bench's ``tilings`` and ``eta``."""
+    check: Callable[[Any], None] | None = None
+    """Checks across the table's keys (raises :class:`~.checks.Bad`)."""
+
+
+REPRESENTATIONS: dict[str, Representation] = {}
+"""Every registered representation, by name, in registration order."""
+
+
+def register(entry: Representation) -> Representation:
+    """Add a representation to :data:`REPRESENTATIONS`.
+
+    Raises:
+        ValueError: The name is taken, the output form is unknown, the table is another
+            entry's with a different config class, or a parameter has another entry's name
+            with a different type.
+    """
+    if entry.name in REPRESENTATIONS:
+        raise ValueError(f"representation {entry.name!r} is already registered")
+    if entry.output not in OUTPUTS:
+        raise ValueError(f"output: expected one of {', '.join(OUTPUTS)}, got {entry.output!r}")
+    for other in REPRESENTATIONS.values():
+        if other.table == entry.table and other.config is not entry.config:
+            raise ValueError(f"[{entry.table}]: already the table of {other.name!r}")
+        for name, kind in entry.params.items():
+            if other.params.get(name, kind) is not kind:
+                raise ValueError(
+                    f"parameter {name!r} is a {other.params[name].__name__} in "
+                    f"{other.name!r}, not a {kind.__name__}"
+                )
+    REPRESENTATIONS[entry.name] = entry
+    return entry
+
+
+def mean_active(entry: Representation, indices: Any) -> float:
+    """Mean number of active features per step of a ``features_batch`` result."""
+    if entry.output == "ragged":
+        return float(np.diff(indices[1]).mean())
+    return float(np.shape(indices)[1])
+
+
+def _prototype_bytes(dims: int) -> int:
+    return 8 * dims
+
+
+# --- tile coding -----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class TileCodingConfig:
+    """Tile coding configurations, the product of the lists (``[tile_coding]``)."""
+
+    tiles: tuple[int, ...] = field(metadata=spec(ints(1)))
+    """Tiles per dimension of each tiling."""
+    tilings: tuple[int, ...] = field(metadata=spec(ints(1)))
+    """Number of offset tilings (the active count)."""
+    memory: tuple[int, ...] = field(metadata=spec(ints(1)))
+    """Hashing memory sizes (features); a tiling with fewer tiles than this is not hashed."""
+
+
+def tc_tiles(n_features: int, dims: int, tilings: int) -> int:
+    """Tiles per dimension so that the tilings hold at least ``n_features`` tiles (at least 2).
+
+    Hashing then folds ``tilings * tiles**dims`` tiles into ``n_features``, so every feature
+    can be reached and the memory size is the number of features, as in the paper's Table I.
+    """
+    return max(2, math.ceil((n_features / tilings) ** (1.0 / dims) - 1e-9))
+
+
+register(
+    Representation(
+        name="tc",
+        label="TC",
+        table="tile_coding",
+        config=TileCodingConfig,
+        params={"tiles": int, "tilings": int, "memory": int},
+        expand=lambda c: (
+            {"tiles": t, "tilings": n, "memory": m}
+            for t, n, m in itertools.product(c.tiles, c.tilings, c.memory)
+        ),
+        build=lambda low, high, p: TileCoder(
+            low, high, tiles=p["tiles"], tilings=p["tilings"], memory=p["memory"]
+        ),
+        run_id=lambda p: f"tiles{p['tiles']}__tilings{p['tilings']}__mem{p['memory']}",
+        cost=lambda p, dims: float(p["tilings"] * dims * 10),
+        output="indices",
+        for_size=lambda dims, n, seed, options: {
+            "tiles": tc_tiles(n, dims, options["tilings"]),
+            "tilings": options["tilings"],
+            "memory": n,
+        },
+    )
+)
+
+# --- selective Kanerva coding, binary and real-valued ----------------------------------------
+
+
+@dataclass(frozen=True)
+class SelectiveKanervaConfig:
+    """Selective Kanerva coding configurations (``[selective_kanerva]``)."""
+
+    prototypes: tuple[int, ...] = field(metadata=spec(ints(1)))
+    """Numbers of prototypes K (= features)."""
+    eta: tuple[float, ...] = field(
+        default=(0.025,),
+        metadata=spec(list_of(real(0.0, 1.0, True, True), "numbers in (0, 1)")),
+    )
+    """Activation ratios: the floor(K * eta) nearest prototypes are active."""
+    seeds: tuple[int, ...] = field(default=(0,), metadata=spec(ints(0)))
+    """Prototype seeds."""
+    real_valued: tuple[bool, ...] = field(
+        default=(False,), metadata=spec(list_of(boolean, "booleans"))
+    )
+    """Binary features, or real-valued ones linear in rank (1 for the nearest, 1/c the c-th)."""
+
+
+def _check_skc(config: SelectiveKanervaConfig) -> None:
+    k, eta = min(config.prototypes), min(config.eta)
+    if math.floor(k * eta) < 1:
+        raise Bad(
+            f"eta: floor(prototypes * eta) must be >= 1 for every pair, "
+            f"got prototypes={k}, eta={eta:g}"
+        )
+
+
+def _skc(name: str, label: str, real_valued: bool) -> Representation:
+    return Representation(
+        name=name,
+        label=label,
+        table="selective_kanerva",
+        config=SelectiveKanervaConfig,
+        params={"prototypes": int, "eta": float, "seed": int},
+        expand=lambda c: (
+            {"prototypes": k, "eta": eta, "seed": seed}
+            for real, k, eta, seed in itertools.product(c.real_valued, c.prototypes, c.eta, c.seeds)
+            if real is real_valued
+        ),
+        build=lambda low, high, p: SelectiveKanervaCoder(
+            low, high, p["prototypes"], p["eta"], p["seed"], real_valued=real_valued
+        ),
+        run_id=lambda p: f"K{p['prototypes']}__eta{p['eta']:g}__seed{p['seed']}",
+        cost=lambda p, dims: float(p["prototypes"] * (dims + 2)),
+        output="indices+values" if real_valued else "indices",
+        bytes_per_feature=_prototype_bytes,
+        for_size=lambda dims, n, seed, options: {
+            "prototypes": n,
+            "eta": options["eta"],
+            "seed": seed,
+        },
+        check=_check_skc,
+    )
+
+
+register(_skc("skc", "SKC", real_valued=False))
+register(_skc("skc_real", "real-valued SKC", real_valued=True))
+
+# --- Kanerva coding ---------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class KanervaConfig:
+    """Kanerva coding configurations (``[kanerva]``)."""
+
+    prototypes: tuple[int, ...] = field(metadata=spec(ints(1)))
+    """Numbers of prototypes K (= features)."""
+    radius: tuple[float, ...] = field(
+        metadata=spec(list_of(real(0.0, math.inf, lo_open=True), "numbers > 0"))
+    )
+    """Activation radii in the unit cube's Euclidean metric."""
+    seeds: tuple[int, ...] = field(default=(0,), metadata=spec(ints(0)))
+    """Prototype seeds."""
+
+
+register(
+    Representation(
+        name="kanerva",
+        label="Kanerva",
+        table="kanerva",
+        config=KanervaConfig,
+        params={"prototypes": int, "radius": float, "seed": int},
+        expand=lambda c: (
+            {"prototypes": k, "radius": r, "seed": seed}
+            for k, r, seed in itertools.product(c.prototypes, c.radius, c.seeds)
+        ),
+        build=lambda low, high, p: KanervaCoder(low, high, p["prototypes"], p["radius"], p["seed"]),
+        run_id=lambda p: f"K{p['prototypes']}__r{p['radius']:g}__seed{p['seed']}",
+        cost=lambda p, dims: float(p["prototypes"] * (dims + 2)),
+        output="ragged",
+        bytes_per_feature=_prototype_bytes,
+    )
+)
+
+# --- derived views ----------------------------------------------------------------------------
+
+
+def tables() -> dict[str, type]:
+    """Config table name -> its dataclass, over every registered representation."""
+    return {entry.table: entry.config for entry in REPRESENTATIONS.values()}
+
+
+def param_columns() -> dict[str, type]:
+    """Every parameter column of the results, with its type.
+
+    ``seed`` comes first (0 for coders without random parts); the others are null where a
+    representation does not have them.
+    """
+    columns: dict[str, type] = {"seed": int}
+    for entry in REPRESENTATIONS.values():
+        columns.update(entry.params)
+    return columns
