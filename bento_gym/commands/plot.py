@@ -11,12 +11,20 @@ def configure(parser: argparse.ArgumentParser) -> None:
     """Add this subcommand's arguments to ``parser``."""
     parser.add_argument("dir", help="results directory of `bento-gym run` (with results.parquet)")
     parser.add_argument("--title", default=None, help="figure title (default: the directory name)")
+    parser.add_argument(
+        "--x",
+        choices=("features", "touched"),
+        default="features",
+        help="Fig. 4's x axis: the number of features (default) or the distinct features "
+        "touched in the stream",
+    )
 
 
 def main(args: argparse.Namespace) -> int:
-    """Draw Fig. 4, the prediction trace, Table I and the best-configuration table."""
+    """Draw Fig. 4, the prediction trace, Table I, the best configurations and the verdicts."""
     from bento_gym.experiment import draw_all
 
-    for path in draw_all(args.dir, title=args.title):
+    x = {"features": "n_features", "touched": "features_touched"}[args.x]
+    for path in draw_all(args.dir, title=args.title, x=x):
         print(f"wrote {path}")
     return 0

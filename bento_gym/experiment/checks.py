@@ -14,11 +14,13 @@ from typing import Any
 __all__ = [
     "Bad",
     "Check",
+    "as_tuple",
     "boolean",
     "choice",
     "integer",
     "ints",
     "list_of",
+    "one_or_list",
     "real",
     "spec",
     "text",
@@ -116,3 +118,23 @@ def list_of(item: Check, what: str) -> Check:
 def ints(lo: int) -> Check:
     """A non-empty list of distinct ints >= ``lo``."""
     return list_of(integer(lo), f"ints >= {lo}")
+
+
+def one_or_list(item: Check, what: str) -> Check:
+    """One value passing ``item`` (kept as it is), or a list of them (a tuple, swept)."""
+    many = list_of(item, what)
+
+    def check(v: Any) -> Any:
+        if isinstance(v, list):
+            return many(v)
+        try:
+            return item(v)
+        except Bad as exc:
+            raise Bad(f"{exc} (or a list of {what})") from None
+
+    return check
+
+
+def as_tuple(v: Any) -> tuple[Any, ...]:
+    """The values of a :func:`one_or_list` field as a tuple."""
+    return v if isinstance(v, tuple) else (v,)

@@ -30,6 +30,7 @@ __all__ = [
     "Representation",
     "SelectiveKanervaConfig",
     "TileCodingConfig",
+    "features_touched",
     "mean_active",
     "param_columns",
     "register",
@@ -111,6 +112,12 @@ def mean_active(entry: Representation, indices: Any) -> float:
     if entry.output == "ragged":
         return float(np.diff(indices[1]).mean())
     return float(np.shape(indices)[1])
+
+
+def features_touched(entry: Representation, indices: Any) -> int:
+    """Distinct features active at least once in a ``features_batch`` result."""
+    flat = indices[0] if entry.output == "ragged" else indices
+    return int(np.unique(flat).size)
 
 
 def _prototype_bytes(dims: int) -> int:

@@ -1,13 +1,18 @@
 """Experiment configs: TOML files in ``configs/`` loaded into frozen dataclasses.
 
 A config has these tables (``[streams]`` and at least one representation table are required;
-every other table and key has a default):
+every other table and key has a default). Keys marked "may be a list" sweep their values:
 
 * ``[experiment]``: ``name``, ``description``.
-* ``[streams]``: ``seeds`` (one simulated session per seed), ``trials`` (per session).
-* ``[sensors]``: ``subsets``, names from :data:`bento_gym.SENSOR_SUBSETS` (``"2d"``, ...).
+* ``[streams]``: ``seeds``, ``trials`` (per session), ``construction`` (``"sessions"`` or
+  ``"reshuffle"``), ``session`` (the reshuffled session's seed).
+* ``[sensors]``: ``subsets`` (``"2d"``, ``"8d"``, ``"12d"``, ``"all"`` or a name of
+  ``[sensors.custom]``, a table of ``name = [signals]``), ``bounds`` (``"physical"`` or
+  ``"calibration"``), ``temperatures`` (keep them or not), ``calibration_seconds``,
+  ``calibration_margin``.
 * ``[gvf]``: the question and its learner: ``cumulant`` (a signal name), ``gamma``,
-  ``lambda``, ``alpha``, ``alpha_per_active``.
+  ``lambda``, ``alpha``, ``alpha_per_active`` (the last two may be lists, swept).
+* ``[baselines]``: ``names`` (``persistence``, ``bias``, ``trial_lookup``), ``bin_seconds``.
 * one table per representation, lists swept as a product, declared with the representation
   in :mod:`bento_gym.experiment.coders`: ``[tile_coding]`` (``tiles``, ``tilings``,
   ``memory``), ``[selective_kanerva]`` (``prototypes``, ``eta``, ``seeds``, ``real_valued``),
@@ -22,6 +27,7 @@ allowed. Nothing in a config is executed: values are plain TOML data, checked on
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import math
 import tomllib
@@ -30,21 +36,28 @@ from dataclasses import MISSING, dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
+from bento_gym.construction import CONSTRUCTIONS
+from bento_gym.experiment.baselines import BASELINES
 from bento_gym.experiment.checks import (
     Bad,
+    as_tuple,
     boolean,
     choice,
     integer,
     ints,
     list_of,
+    one_or_list,
     real,
     spec,
     text,
 )
 from bento_gym.experiment.coders import REPRESENTATIONS, tables
-from bento_gym.signals import SENSOR_SUBSETS, SIGNALS
+from bento_gym.signals import SENSOR_SUBSETS, SIGNALS, resolve_sensors
 
 __all__ = [
+    "BOUNDS",
+    "BUILTIN_SUBSETS",
+    "BaselinesConfig",
     "ExperimentConfig",
     "ExperimentInfo",
     "GVFConfig",
@@ -54,6 +67,10 @@ __all__ = [
     "load_config",
     "parse_config",
 ]
+
+
+BOUNDS: tuple[str, ...] = ("physical", "calibration")
+"""Where the coders' input bounds come from (see :class:`SensorsConfig`)."""
 
 
 @dataclass(frozen=True)
@@ -71,27 +88,82 @@ class StreamsConfig:
     """The simulated sorting sessions learned on (``[streams]``)."""
 
     seeds: tuple[int, ...] = field(default=(0,), metadata=spec(ints(0)))
-    """Stream seeds: each is one shuffled session of the scripted operator, simulated once."""
+    """Stream seeds: with ``construction = "sessions"`` each is one simulated session; with
+    ``"reshuffle"`` each draws an order of the one session's trials."""
     trials: int = field(default=90, metadata=spec(integer(1)))
     """Sorting trials per session (the paper: 90, about 16 minutes at 30 Hz)."""
+    construction: str | tuple[str, ...] = field(
+        default="sessions",
+        metadata=spec(one_or_list(choice(CONSTRUCTIONS), "names from " + ", ".join(CONSTRUCTIONS))),
+    )
+    """How streams are built (:mod:`bento_gym.construction`): ``"sessions"`` (one simulated
+    session per seed) or ``"reshuffle"`` (the paper's: one session's trials reordered per
+    seed); a list sweeps both."""
+    session: int = field(default=0, metadata=spec(integer(0)))
+    """``reshuffle``: seed of the one simulated session whose trials every stream reorders."""
+
+
+def _custom_subsets(v: Any) -> dict[str, tuple[str, ...]]:
+    if not isinstance(v, dict):
+        raise Bad(f"expected a table of name = [signal names], got {v!r}")
+    out = {}
+    for name, signals in v.items():
+        if name in BUILTIN_SUBSETS:
+            raise Bad(f"{name!r} is a built-in subset; choose another name")
+        out[name] = list_of(choice(SIGNALS), "signal names")(signals)
+    return out
+
+
+BUILTIN_SUBSETS: tuple[str, ...] = (*SENSOR_SUBSETS, "all")
+"""Subset names every config knows: the paper's three and ``"all"`` (every signal)."""
 
 
 @dataclass(frozen=True)
 class SensorsConfig:
-    """The observed sensor subsets (``[sensors]``)."""
+    """The observed sensor subsets and their preprocessing (``[sensors]``)."""
 
     subsets: tuple[str, ...] = field(
-        default=("2d", "8d", "12d"),
-        metadata=spec(
-            list_of(choice(tuple(SENSOR_SUBSETS)), "names from " + ", ".join(SENSOR_SUBSETS))
-        ),
+        default=("2d", "8d", "12d"), metadata=spec(list_of(text, "subset names"))
     )
-    """Names of :data:`bento_gym.SENSOR_SUBSETS`, one sweep axis."""
+    """One sweep axis: names from :data:`bento_gym.SENSOR_SUBSETS`, ``"all"``, or keys of
+    ``custom``."""
+    custom: dict[str, tuple[str, ...]] = field(default_factory=dict, metadata=spec(_custom_subsets))
+    """Subsets of one's own: ``[sensors.custom]`` with ``name = ["signal", ...]``."""
+    bounds: str | tuple[str, ...] = field(
+        default="physical",
+        metadata=spec(one_or_list(choice(BOUNDS), "names from " + ", ".join(BOUNDS))),
+    )
+    """Input bounds of the coders: ``"physical"`` (the servos' limits) or ``"calibration"``
+    (what the stream covers in its first ``calibration_seconds``, padded); a list sweeps."""
+    temperatures: bool | tuple[bool, ...] = field(
+        default=True, metadata=spec(one_or_list(boolean, "booleans"))
+    )
+    """Keep the servo temperatures in each subset (``false`` drops them: over a session they
+    drift like a clock); a list sweeps both."""
+    calibration_seconds: float = field(
+        default=60.0, metadata=spec(real(0.0, math.inf, lo_open=True))
+    )
+    """``calibration``: seconds at the start of each stream whose min and max set the bounds."""
+    calibration_margin: float = field(default=0.1, metadata=spec(real(0.0, 10.0)))
+    """``calibration``: padding on each side, as a fraction of the calibration range."""
+
+    def signals(self, subset: str, temperatures: bool = True) -> tuple[str, ...]:
+        """The signal names of a subset (built-in or custom), without temperatures if asked."""
+        names = self.custom[subset] if subset in self.custom else resolve_sensors(subset)
+        return names if temperatures else tuple(n for n in names if not _is_temperature(n))
+
+
+def _is_temperature(name: str) -> bool:
+    return name.endswith("_temperature")
 
 
 @dataclass(frozen=True)
 class GVFConfig:
-    """The GVF question and its true online TD(lambda) learner (``[gvf]``)."""
+    """The GVF question and its true online TD(lambda) learner (``[gvf]``).
+
+    ``alpha`` and ``alpha_per_active`` may be lists in a config: their product is swept
+    (:meth:`variants`); a run's own ``GVFConfig`` holds one value of each.
+    """
 
     cumulant: str = field(default="shoulder_position", metadata=spec(choice(SIGNALS)))
     """Signal whose discounted future is predicted (any of :data:`bento_gym.SIGNALS`)."""
@@ -99,10 +171,42 @@ class GVFConfig:
     """Constant continuation; 1 / (1 - gamma) steps is the time scale (0.9: 10 steps)."""
     lam: float = field(default=0.99, metadata=spec(real(0.0, 1.0), toml_key="lambda"))
     """Trace decay lambda (TOML key ``lambda``)."""
-    alpha: float = field(default=0.001, metadata=spec(real(0.0, 1.0, lo_open=True)))
+    alpha: float | tuple[float, ...] = field(
+        default=0.001,
+        metadata=spec(one_or_list(real(0.0, 1.0, lo_open=True), "numbers in (0, 1]")),
+    )
     """Step size (the paper's raw 0.001, not divided by the active count unless asked)."""
-    alpha_per_active: bool = field(default=False, metadata=spec(boolean))
+    alpha_per_active: bool | tuple[bool, ...] = field(
+        default=False, metadata=spec(one_or_list(boolean, "booleans"))
+    )
     """Divide ``alpha`` by the number of active features."""
+
+    def variants(self) -> list[tuple[str, GVFConfig]]:
+        """One ``(tag, gvf)`` per swept step size; the tag is ``""`` when nothing is swept."""
+        alphas, per_active = as_tuple(self.alpha), as_tuple(self.alpha_per_active)
+        swept = len(alphas) * len(per_active) > 1
+        return [
+            (
+                f"alpha{a!r}{'pa' if p else ''}" if swept else "",
+                dataclasses.replace(self, alpha=a, alpha_per_active=p),
+            )
+            for p in per_active
+            for a in alphas
+        ]
+
+
+def _baseline_names(v: Any) -> tuple[str, ...]:
+    return list_of(choice(tuple(BASELINES)), "names from " + ", ".join(BASELINES))(v)
+
+
+@dataclass(frozen=True)
+class BaselinesConfig:
+    """Predictors without a coder, scored like every run (``[baselines]``)."""
+
+    names: tuple[str, ...] = field(default=tuple(BASELINES), metadata=spec(_baseline_names))
+    """Which of :data:`bento_gym.experiment.baselines.BASELINES` to run on every stream."""
+    bin_seconds: float = field(default=0.5, metadata=spec(real(0.0, math.inf, lo_open=True)))
+    """``trial_lookup``: width of its time-in-trial bins."""
 
 
 @dataclass(frozen=True)
@@ -128,6 +232,7 @@ def _sections() -> dict[str, tuple[type, bool]]:
         "streams": (StreamsConfig, True),
         "sensors": (SensorsConfig, False),
         "gvf": (GVFConfig, False),
+        "baselines": (BaselinesConfig, False),
         **{table: (cls, False) for table, cls in tables().items()},
         "run": (RunOptions, False),
     }
@@ -145,6 +250,8 @@ class ExperimentConfig:
     """Observed sensor subsets."""
     gvf: GVFConfig = GVFConfig()
     """The question and learner."""
+    baselines: BaselinesConfig | None = None
+    """Baselines run on every stream, if any."""
     tables: Mapping[str, Any] = field(default_factory=dict)
     """Representation tables present, by table name (``"tile_coding"``, ...), each its sweep
     (see :func:`bento_gym.experiment.coders.tables`)."""
@@ -171,7 +278,7 @@ def _build_section(source: str, name: str, cls: type, table: Any) -> Any:
     kwargs = {}
     for key, f in specs.items():
         if key not in table:
-            if f.default is MISSING:
+            if f.default is MISSING and f.default_factory is MISSING:
                 raise ValueError(f"{where}.{key}: missing (required)")
             continue
         try:
@@ -179,6 +286,21 @@ def _build_section(source: str, name: str, cls: type, table: Any) -> Any:
         except Bad as exc:
             raise ValueError(f"{where}.{key}: {exc}") from None
     return cls(**kwargs)
+
+
+def _check_subsets(source: str, sensors: SensorsConfig) -> None:
+    known = (*BUILTIN_SUBSETS, *sensors.custom)
+    for name in sensors.subsets:
+        if name not in known:
+            raise ValueError(
+                f"{source}: [sensors].subsets: unknown subset {name!r}{_suggest(name, list(known))}"
+                f"; allowed: {', '.join(known)} (add your own in [sensors.custom])"
+            )
+        no_temperatures = False in as_tuple(sensors.temperatures)
+        if no_temperatures and not sensors.signals(name, temperatures=False):
+            raise ValueError(
+                f"{source}: [sensors].temperatures: false leaves subset {name!r} without signals"
+            )
 
 
 def _check_consistency(source: str, tables: Mapping[str, Any]) -> None:
@@ -225,6 +347,7 @@ def parse_config(data: Mapping[str, Any], source: str = "<config>") -> Experimen
         )
     _check_consistency(source, present)
     config = ExperimentConfig(**sections, tables=present)
+    _check_subsets(source, config.sensors)
     return config
 
 

@@ -16,6 +16,15 @@
   number is the memory cap). ``bento-gym bench`` measures it directly, by search.
 * ``best.md`` / ``best.csv``: the best configuration (lowest mean MAE) per representation x
   dims. Diverged runs are left out of every figure and table (and counted in ``best``).
+* ``verdicts.md`` / ``verdicts.csv``: the paper's claims as paired differences over streams
+  with 95% t intervals and leave-one-stream-out selection (:mod:`.verdicts`).
+
+Error bars are over streams, the unit of replication: a configuration's prototype seeds are
+averaged within each stream first, and the band is the 95% t interval of the stream means.
+Baselines (``baseline`` rows) are drawn as horizontal lines with the same interval. Where the
+results hold several preprocessing conditions (a robustness study), the figures show the
+first (the config's first bounds, temperatures, construction and step size); the verdicts
+cover them all.
 """
 
 from __future__ import annotations
@@ -29,7 +38,10 @@ import seaborn as sns
 from matplotlib.figure import Figure
 
 from agents import plot_predictions
+from bento_gym.experiment.baselines import BASELINES
 from bento_gym.experiment.coders import REPRESENTATIONS, param_columns
+from bento_gym.experiment.stats import t_interval
+from bento_gym.experiment.verdicts import CONDITION_COLUMNS, verdicts, verdicts_markdown
 from bento_gym.paper import STEP_BUDGET_MS, TABLE1
 
 __all__ = ["best_table", "draw_all", "markdown_table", "table1"]
@@ -58,7 +70,18 @@ def _best_per_size(ok: pd.DataFrame) -> pd.DataFrame:
     return ok[key.isin(set(key[best]))]
 
 
+def _coder_runs(results: pd.DataFrame) -> pd.DataFrame:
+    """The coders' runs (no baselines) of the first preprocessing condition."""
+    if "baseline" in results.columns:
+        results = results[~results["baseline"].astype(bool)]
+    for column in CONDITION_COLUMNS:
+        if column in results.columns and results[column].nunique(dropna=False) > 1:
+            results = results[results[column] == results[column].iloc[0]]
+    return results
+
+
 def _ok(results: pd.DataFrame) -> pd.DataFrame:
+    results = _coder_runs(results)
     ok = results[~results["diverged"]].copy()
     ok["coder"] = ok["representation"].map(lambda name: REPRESENTATIONS[name].label)
     ok["step_ms"] = ok["step_median_us"] / 1e3
@@ -146,20 +169,55 @@ def best_table(results: pd.DataFrame) -> pd.DataFrame:
     return best.drop(columns=[c for c in config_cols[2:] if best[c].isna().all()])
 
 
-def _fig4(results: pd.DataFrame, table: pd.DataFrame, path: Path, title: str) -> None:
+def _stream_interval(values: pd.Series) -> tuple[float, float]:
+    _, low, high = t_interval(values)
+    return (low, high) if np.isfinite(low) else (float(values.mean()), float(values.mean()))
+
+
+def _per_stream(runs: pd.DataFrame, keys: list[str], values: list[str]) -> pd.DataFrame:
+    """``values`` averaged over prototype seeds within each stream (the unit of replication)."""
+    columns = list(dict.fromkeys(values))
+    return runs.groupby([*keys, "stream"], as_index=False, dropna=False)[columns].mean()
+
+
+def _baseline_lines(results: pd.DataFrame, ax: object) -> None:
+    if "baseline" not in results.columns:
+        return
+    runs = results[results["baseline"].astype(bool) & ~results["diverged"].astype(bool)]
+    coders = _coder_runs(results)
+    if "construction" in runs.columns and len(coders):
+        runs = runs[runs["construction"] == coders["construction"].iloc[0]]
+    shades = ("0.25", "0.45", "0.65", "0.8")
+    for shade, (name, group) in zip(
+        shades, runs.groupby("representation", sort=True), strict=False
+    ):
+        means = group.groupby("stream")["mae"].mean()
+        mean, low, high = t_interval(means)
+        ax.axhline(mean, color=shade, linestyle=":", label=BASELINES[name].label)
+        if np.isfinite(low):
+            ax.axhspan(low, high, color=shade, alpha=0.08, linewidth=0)
+
+
+def _fig4(
+    results: pd.DataFrame, table: pd.DataFrame, path: Path, title: str, x: str = "n_features"
+) -> None:
     ok = _ok(results)
     fig = Figure(figsize=(8, 9), layout="constrained")
     top, bottom = fig.subplots(2, 1, sharex=True)
     style = {"hue": "coder", "style": "dims", "markers": True, "dashes": False}
-    sns.lineplot(data=_best_per_size(ok), x="n_features", y="mae", errorbar="se", ax=top, **style)
-    sns.lineplot(data=ok, x="n_features", y="step_ms", errorbar="se", ax=bottom, **style)
+    best = _per_stream(_best_per_size(ok), ["coder", "dims", "n_features"], ["mae", x])
+    sns.lineplot(data=best, x=x, y="mae", errorbar=_stream_interval, ax=top, **style)
+    configs = ["coder", "dims", "n_features", *_coder_columns()]
+    steps = _per_stream(ok, configs, ["step_ms", x])
+    sns.lineplot(data=steps, x=x, y="step_ms", errorbar=_stream_interval, ax=bottom, **style)
+    _baseline_lines(results, top)
     top.set_xscale("log")
     top.set_ylabel(f"MAE, last 10% (return of {ok['cumulant'].iloc[0]})")
     top.set_title(f"{title}: prediction error and time per step")
     bottom.set_yscale("log")
     bottom.axhline(STEP_BUDGET_MS, color="tab:blue", linestyle="--", label=f"{STEP_BUDGET_MS:g} ms")
     bottom.set_ylabel("median time per step (ms)")
-    bottom.set_xlabel("number of features")
+    bottom.set_xlabel(_X_LABELS[x])
     bottom.text(
         0.02,
         0.97,
@@ -172,6 +230,13 @@ def _fig4(results: pd.DataFrame, table: pd.DataFrame, path: Path, title: str) ->
     bottom.legend(fontsize="small", loc="center right")
     top.legend(fontsize="small")
     fig.savefig(path, dpi=110)
+
+
+_X_LABELS = {
+    "n_features": "number of features",
+    "features_touched": "features touched (distinct features ever active in the stream)",
+}
+"""Fig. 4's x axes: ``bento-gym plot --x features|touched``."""
 
 
 def _table1_note(table: pd.DataFrame) -> str:
@@ -231,12 +296,13 @@ def _write_table(df: pd.DataFrame, stem: Path) -> None:
     stem.with_suffix(".md").write_text(markdown_table(df))
 
 
-def draw_all(out: str | Path, title: str | None = None) -> list[Path]:
+def draw_all(out: str | Path, title: str | None = None, x: str = "n_features") -> list[Path]:
     """Draw every figure and table of a results directory from its ``results.parquet``.
 
     Args:
         out: The results directory.
         title: Figure title (default: the directory's name).
+        x: Fig. 4's x axis: ``"n_features"`` or ``"features_touched"``.
 
     Returns:
         The files written.
@@ -250,12 +316,20 @@ def draw_all(out: str | Path, title: str | None = None) -> list[Path]:
     if not (~results["diverged"]).any():
         raise ValueError(f"{out}/results.parquet: every run diverged; nothing to plot")
     title = title or out.name
+    if x not in _X_LABELS:
+        raise ValueError(f"x: expected one of {', '.join(_X_LABELS)}, got {x!r}")
+    if x not in results.columns:
+        raise ValueError(f"{out}/results.parquet has no {x!r} column (written by older versions)")
     written = [out / "fig4.png", out / "prediction_trace.png", out / "table1", out / "best"]
     table = table1(results)
-    _fig4(results, table, written[0], title)
+    _fig4(results, table, written[0], title, x)
     _trace_figure(results, out, written[1])
     _write_table(table, written[2])
     _write_table(best_table(results), written[3])
+    written.append(out / "verdicts")
+    claims = verdicts(results)
+    claims.to_csv(written[4].with_suffix(".csv"), index=False)
+    written[4].with_suffix(".md").write_text(verdicts_markdown(claims))
     return [written[0], written[1]] + [
         p.with_suffix(s) for p in written[2:] for s in (".md", ".csv")
     ]

@@ -1,9 +1,15 @@
-"""A config's sweep expanded into runs: one :class:`RunSpec` per (coder, sensors, stream).
+"""A config's sweep expanded into runs: one :class:`RunSpec` per (coder, sensors, stream, ...).
+
+The sweep axes are the representations' tables, the sensor subsets, the input bounds, the
+stream construction, the GVF's step sizes and the streams; every baseline of ``[baselines]``
+adds one :class:`BaselineSpec` per (construction, stream).
 
 A run id says what the run is and is stable across sessions, so a results directory can be
 resumed: e.g. ``skc__12d__K8000__eta0.025__seed3__stream2`` or
-``tc__8d__tiles4__tilings16__mem65536__stream0``. The coder's part of the id, its parameters
-and its cost come from its entry in :data:`bento_gym.experiment.coders.REPRESENTATIONS`.
+``tc__8d__tiles4__tilings16__mem65536__stream0``; a non-default bounds or construction, and a
+swept step size, add a part (``...__calibration__reshuffle__alpha0.3pa__stream0``). The coder's
+part of the id, its parameters and its cost come from its entry in
+:data:`bento_gym.experiment.coders.REPRESENTATIONS`.
 """
 
 from __future__ import annotations
@@ -11,11 +17,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+from bento_gym.experiment.checks import as_tuple
 from bento_gym.experiment.coders import REPRESENTATIONS, Representation, param_columns
 from bento_gym.experiment.config import ExperimentConfig, GVFConfig, RunOptions
-from bento_gym.signals import SENSOR_SUBSETS
+from bento_gym.signals import resolve_sensors
 
-__all__ = ["RunSpec", "expand"]
+__all__ = ["BaselineSpec", "RunSpec", "expand"]
 
 
 @dataclass(frozen=True)
@@ -33,9 +40,32 @@ class RunSpec:
     trials: int
     """Trials in the stream."""
     gvf: GVFConfig
-    """The question and learner."""
+    """The question and learner (one step size)."""
     options: RunOptions
     """Measurement options."""
+    signals: tuple[str, ...] = ()
+    """The observed signals (default: those of the built-in subset ``sensors``)."""
+    bounds: str = "physical"
+    """Where the coder's input bounds come from (``physical`` or ``calibration``)."""
+    temperatures: bool = True
+    """Whether the subset's temperature signals are observed."""
+    construction: str = "sessions"
+    """How the stream was built (:mod:`bento_gym.construction`)."""
+    variant: str = ""
+    """The step-size part of the run id when step sizes are swept, else ``""``."""
+    calibration_seconds: float = 60.0
+    """``calibration`` bounds: seconds at the stream's start that set them."""
+    calibration_margin: float = 0.1
+    """``calibration`` bounds: padding on each side, as a fraction of the range."""
+
+    def __post_init__(self) -> None:
+        if not self.signals:
+            object.__setattr__(self, "signals", resolve_sensors(self.sensors))
+
+    @property
+    def stream_key(self) -> tuple[str, int]:
+        """Which stream file the run learns on: ``(construction, seed)``."""
+        return (self.construction, self.stream)
 
     @property
     def entry(self) -> Representation:
@@ -50,13 +80,13 @@ class RunSpec:
     @property
     def dims(self) -> int:
         """Number of observed signals."""
-        return len(SENSOR_SUBSETS[self.sensors])
+        return len(self.signals)
 
     @property
     def run_id(self) -> str:
         """A stable file-name-safe id naming every swept field."""
-        coder = self.entry.run_id(self.coder_params)
-        return f"{self.representation}__{self.sensors}__{coder}__stream{self.stream}"
+        parts = [self.representation, self.sensors, self.entry.run_id(self.coder_params)]
+        return "__".join([*parts, *_variant_parts(self), f"stream{self.stream}"])
 
     @property
     def cost(self) -> float:
@@ -75,6 +105,9 @@ class RunSpec:
             "dims": self.dims,
             "stream": self.stream,
             "trials": self.trials,
+            "construction": self.construction,
+            "bounds": self.bounds,
+            "temperatures": self.temperatures,
             **coder,
             "cumulant": self.gvf.cumulant,
             "gamma": self.gvf.gamma,
@@ -84,8 +117,87 @@ class RunSpec:
         }
 
 
-def expand(config: ExperimentConfig) -> list[RunSpec]:
-    """All runs of a config, in a fixed order (coder, then sensors, then stream).
+def _variant_parts(spec: RunSpec | BaselineSpec) -> list[str]:
+    parts = [spec.bounds] if spec.bounds != "physical" else []
+    if not spec.temperatures:
+        parts.append("notemp")
+    if spec.construction != "sessions":
+        parts.append(spec.construction)
+    return parts + ([spec.variant] if spec.variant else [])
+
+
+@dataclass(frozen=True)
+class BaselineSpec:
+    """One baseline on one stream (see :mod:`bento_gym.experiment.baselines`)."""
+
+    name: str
+    """A name of :data:`~bento_gym.experiment.baselines.BASELINES`."""
+    stream: int
+    """Stream seed."""
+    trials: int
+    """Trials in the stream."""
+    gvf: GVFConfig
+    """The question (and, for ``bias``, the learner: one step size)."""
+    options: RunOptions
+    """Measurement options (the evaluation fraction)."""
+    bin_seconds: float
+    """``trial_lookup``: width of the time-in-trial bins."""
+    construction: str = "sessions"
+    """How the stream was built."""
+    variant: str = ""
+    """The step-size part of the run id when step sizes are swept, else ``""``."""
+    bounds: str = "physical"
+    """Not used by baselines; kept so ids and columns line up with the coders' runs."""
+    temperatures: bool = True
+    """Not used by baselines (see ``bounds``)."""
+
+    @property
+    def representation(self) -> str:
+        """The baseline's name, as the ``representation`` column."""
+        return self.name
+
+    @property
+    def stream_key(self) -> tuple[str, int]:
+        """Which stream file the baseline predicts: ``(construction, seed)``."""
+        return (self.construction, self.stream)
+
+    @property
+    def run_id(self) -> str:
+        """A stable file-name-safe id: ``baseline__<name>__...__stream<seed>``."""
+        return "__".join(["baseline", self.name, *_variant_parts(self), f"stream{self.stream}"])
+
+    @property
+    def cost(self) -> float:
+        """Baselines are cheap: run them last."""
+        return 0.0
+
+    def fields(self) -> dict[str, Any]:
+        """The leading columns of its results row (coder fields null, ``baseline`` true)."""
+        return {
+            "run_id": self.run_id,
+            "representation": self.name,
+            "sensors": "none",
+            "dims": 0,
+            "stream": self.stream,
+            "trials": self.trials,
+            "construction": self.construction,
+            "bounds": self.bounds,
+            "temperatures": self.temperatures,
+            **{name: None for name in param_columns()},
+            "seed": 0,
+            "cumulant": self.gvf.cumulant,
+            "gamma": self.gvf.gamma,
+            "lambda": self.gvf.lam,
+            "alpha": self.gvf.alpha,
+            "alpha_per_active": self.gvf.alpha_per_active,
+        }
+
+
+def expand(config: ExperimentConfig) -> list[RunSpec | BaselineSpec]:
+    """All runs of a config, in a fixed order.
+
+    Coders first (by representation, parameters, sensors, bounds, construction, step size,
+    stream), then the baselines.
 
     Args:
         config: A validated config.
@@ -93,19 +205,51 @@ def expand(config: ExperimentConfig) -> list[RunSpec]:
     Returns:
         One spec per run; run ids are unique.
     """
-    return [
+    sensors = config.sensors
+    constructions = as_tuple(config.streams.construction)
+    variants = config.gvf.variants()
+    specs: list[RunSpec | BaselineSpec] = [
         RunSpec(
             representation=entry.name,
             params=tuple(params.items()),
-            sensors=sensors,
+            sensors=subset,
             stream=stream,
             trials=config.streams.trials,
-            gvf=config.gvf,
+            gvf=gvf,
             options=config.run,
+            signals=sensors.signals(subset, temperatures),
+            bounds=bounds,
+            temperatures=temperatures,
+            construction=construction,
+            variant=tag,
+            calibration_seconds=sensors.calibration_seconds,
+            calibration_margin=sensors.calibration_margin,
         )
         for entry in REPRESENTATIONS.values()
         if entry.table in config.tables
         for params in entry.expand(config.tables[entry.table])
-        for sensors in config.sensors.subsets
+        for subset in sensors.subsets
+        for bounds in as_tuple(sensors.bounds)
+        for temperatures in as_tuple(sensors.temperatures)
+        for construction in constructions
+        for tag, gvf in variants
         for stream in config.streams.seeds
     ]
+    if config.baselines is not None:
+        specs += [
+            BaselineSpec(
+                name=name,
+                stream=stream,
+                trials=config.streams.trials,
+                gvf=gvf,
+                options=config.run,
+                bin_seconds=config.baselines.bin_seconds,
+                construction=construction,
+                variant=tag if name == "bias" else "",
+            )
+            for name in config.baselines.names
+            for construction in constructions
+            for tag, gvf in (variants if name == "bias" else variants[:1])
+            for stream in config.streams.seeds
+        ]
+    return specs

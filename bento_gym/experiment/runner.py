@@ -38,12 +38,14 @@ from typing import Any
 import pandas as pd
 from tqdm import tqdm
 
+from bento_gym.arm import CONTROL_HZ
+from bento_gym.construction import build_streams
+from bento_gym.experiment.checks import as_tuple
 from bento_gym.experiment.coders import param_columns
 from bento_gym.experiment.config import ExperimentConfig
 from bento_gym.experiment.grid import RunSpec, expand
 from bento_gym.experiment.tasks import run_task
 from bento_gym.files import atomic_path, write_parquet_atomic
-from bento_gym.recording import simulate_streams
 from bento_gym.streams import read_stream
 
 __all__ = ["BACKENDS", "read_results", "run_experiment"]
@@ -75,6 +77,7 @@ def _check_fingerprint(out: Path, config: ExperimentConfig) -> None:
         "gvf": asdict(config.gvf),
         "run": asdict(config.run),
     }
+    fingerprint = json.loads(json.dumps(fingerprint))  # tuples as lists, as read back
     path = out / "experiment.json"
     if path.exists():
         before = json.loads(path.read_text())
@@ -89,13 +92,18 @@ def _check_fingerprint(out: Path, config: ExperimentConfig) -> None:
         tmp.write_text(json.dumps(fingerprint, indent=2) + "\n")
 
 
-def _check_stream_lengths(config: ExperimentConfig, streams: dict[int, Path]) -> None:
-    """Every stream must hold complete realised returns to score (see :mod:`agents.returns`)."""
+def _check_streams(config: ExperimentConfig, streams: dict[tuple[str, int], Path]) -> None:
+    """Refuse streams too short to score or to calibrate on.
+
+    Every stream must hold complete returns (see :mod:`agents.returns`) and, where
+    calibration bounds are used, be longer than the calibration window.
+    """
     import pyarrow.parquet as pq
 
     from agents import complete_returns
 
-    for seed, path in streams.items():
+    calibrate = "calibration" in as_tuple(config.sensors.bounds)
+    for (construction, seed), path in streams.items():
         n = pq.read_metadata(path).num_rows
         if not complete_returns(config.gvf.gamma, n).any():
             raise ValueError(
@@ -103,6 +111,31 @@ def _check_stream_lengths(config: ExperimentConfig, streams: dict[int, Path]) ->
                 f"{seed}), too few for any complete return at gamma {config.gvf.gamma:g}; "
                 "use more trials"
             )
+        seconds = config.sensors.calibration_seconds
+        if calibrate and n / CONTROL_HZ <= seconds:
+            raise ValueError(
+                f"[sensors].calibration_seconds: {seconds:g} s is not shorter than stream "
+                f"{seed} ({construction}, {n / CONTROL_HZ:.1f} s); use fewer seconds or more trials"
+            )
+
+
+def _build_streams(
+    config: ExperimentConfig, directory: Path, jobs: int
+) -> dict[tuple[str, int], Path]:
+    """The stream file of every (construction, seed) of the config, simulated once, cached."""
+    seeds = list(config.streams.seeds)
+    streams = {}
+    for construction in as_tuple(config.streams.construction):
+        paths = build_streams(
+            construction,
+            seeds,
+            config.streams.trials,
+            directory,
+            session=config.streams.session,
+            jobs=jobs,
+        )
+        streams |= {(construction, seed): Path(p) for seed, p in zip(seeds, paths, strict=True)}
+    return streams
 
 
 @contextlib.contextmanager
@@ -124,16 +157,16 @@ def _sigterm_as_interrupt() -> Iterator[None]:
 
 def _run_local(
     pending: list[RunSpec],
-    streams: dict[int, Path],
+    streams: dict[tuple[str, int], Path],
     jobs: int,
     on_done: Callable[[dict[str, Any]], None],
 ) -> None:
     if jobs == 1:
         for spec in pending:
-            on_done(run_task(spec, streams[spec.stream]))
+            on_done(run_task(spec, streams[spec.stream_key]))
         return
     with cf.ProcessPoolExecutor(max_workers=jobs) as pool:
-        futures = [pool.submit(run_task, spec, streams[spec.stream]) for spec in pending]
+        futures = [pool.submit(run_task, spec, streams[spec.stream_key]) for spec in pending]
         try:
             for future in cf.as_completed(futures):
                 on_done(future.result())
@@ -144,7 +177,7 @@ def _run_local(
 
 def _run_dask(
     pending: list[RunSpec],
-    streams: dict[int, Path],
+    streams: dict[tuple[str, int], Path],
     scheduler: str,
     on_done: Callable[[dict[str, Any]], None],
 ) -> None:
@@ -155,12 +188,12 @@ def _run_dask(
             "--backend dask needs the cluster extra: pip install 'bento-gym[cluster]'"
         ) from None
     with Client(scheduler) as client:
-        needed = sorted({spec.stream for spec in pending})
-        data = {seed: client.scatter(read_stream(streams[seed]), broadcast=True) for seed in needed}
+        needed = sorted({spec.stream_key for spec in pending})
+        data = {key: client.scatter(read_stream(streams[key]), broadcast=True) for key in needed}
         # Unique keys: another sweep on the same cluster may have runs with the same ids.
         session = uuid.uuid4().hex[:12]
         futures = [
-            client.submit(run_task, spec, data[spec.stream], key=f"{spec.run_id}-{session}")
+            client.submit(run_task, spec, data[spec.stream_key], key=f"{spec.run_id}-{session}")
             for spec in pending
         ]
         try:
@@ -239,11 +272,8 @@ def run_experiment(
             f"streams: {len(seeds)} x {config.streams.trials} trials (simulated once, cached)",
             file=sys.stderr,
         )
-    paths = simulate_streams(
-        seeds, config.streams.trials, Path(streams_dir or out / "streams"), jobs=jobs
-    )
-    streams = dict(zip(seeds, (Path(p) for p in paths), strict=True))
-    _check_stream_lengths(config, streams)
+    streams = _build_streams(config, Path(streams_dir or out / "streams"), jobs)
+    _check_streams(config, streams)
     pending = [s for s in specs if not (out / "runs" / f"{s.run_id}.parquet").exists()]
     pending.sort(key=lambda s: -s.cost)
     bar = tqdm(

@@ -22,13 +22,20 @@ How a run is measured:
   steps are dropped and the median and 99th percentile of encode, learn and their sum are
   reported in microseconds.
 * Coders get their bounds from the Sorting env's observation space
-  (:func:`bento_gym.signals.signal_bounds`, the servos' physical limits), never from the
-  stream's own min/max, so learning is honestly online.
+  (:func:`bento_gym.signals.signal_bounds`, the servos' physical limits) or, with
+  ``bounds = "calibration"``, from the range the stream covers in its first
+  ``calibration_seconds`` (padded; :func:`calibration_bounds`), never from the whole stream,
+  so learning stays honestly online. ``clipped_fraction`` is the share of observation values
+  outside the bounds (clipped by the coder); ``features_touched`` counts the distinct
+  features ever active.
+* Baselines (:mod:`bento_gym.experiment.baselines`) are scored the same way; their coder and
+  timing columns are null.
 """
 
 from __future__ import annotations
 
 import functools
+import math
 import time
 from pathlib import Path
 from typing import Any
@@ -37,14 +44,15 @@ import numpy as np
 import pandas as pd
 
 from agents import TrueOnlineTD, mae_last_fraction, prediction_log, realised_return, signal_range
-from bento_gym.experiment.coders import mean_active
-from bento_gym.experiment.grid import RunSpec
-from bento_gym.signals import SENSOR_SUBSETS, signal_bounds
+from bento_gym.experiment.baselines import BASELINES, BaselineInput, evaluation_start
+from bento_gym.experiment.coders import features_touched, mean_active
+from bento_gym.experiment.grid import BaselineSpec, RunSpec
+from bento_gym.signals import signal_bounds
 from bento_gym.streams import read_stream
 from bento_gym.timing import summarize_ns
 from representations import Coder
 
-__all__ = ["TIMING_COLUMNS", "run_task"]
+__all__ = ["TIMING_COLUMNS", "calibration_bounds", "run_task"]
 
 TIMING_COLUMNS: tuple[str, ...] = (
     "encode_median_us",
@@ -69,7 +77,10 @@ def _load_stream(stream: pd.DataFrame | str | Path) -> pd.DataFrame:
 
 def _make_learner(spec: RunSpec, n_features: int) -> TrueOnlineTD:
     return TrueOnlineTD(
-        n_features, spec.gvf.alpha, spec.gvf.lam, alpha_per_active=spec.gvf.alpha_per_active
+        n_features,
+        alpha=spec.gvf.alpha,
+        lam=spec.gvf.lam,
+        alpha_per_active=spec.gvf.alpha_per_active,
     )
 
 
@@ -108,8 +119,97 @@ def _time_online(
     return out
 
 
-def run_task(spec: RunSpec, stream: pd.DataFrame | str | Path) -> dict[str, Any]:
-    """Run one configuration on one stream.
+def calibration_bounds(
+    x: np.ndarray, time_s: np.ndarray, seconds: float, margin: float, physical: tuple
+) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds from what the stream covers in its first ``seconds``, padded by ``margin``.
+
+    Each signal's min and max over the window are widened by ``margin`` times their range on
+    each side; a signal constant over the window gets ``margin`` times 1% of its physical
+    range instead (the coders need a positive width).
+
+    Raises:
+        ValueError: The window is longer than the stream.
+    """
+    window = time_s - time_s[0] < seconds
+    if window.all():
+        raise ValueError(
+            f"[sensors].calibration_seconds: {seconds:g} s is not shorter than the stream "
+            f"({time_s[-1] - time_s[0]:.1f} s)"
+        )
+    lo, hi = x[window].min(axis=0), x[window].max(axis=0)
+    width = hi - lo
+    width = np.where(width > 0, width, 0.01 * (physical[1] - physical[0]))
+    return lo - margin * width, hi + margin * width
+
+
+def _bounds(spec: RunSpec, df: pd.DataFrame, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    physical = signal_bounds(spec.signals)
+    if spec.bounds == "physical":
+        return physical
+    return calibration_bounds(
+        x,
+        df["time"].to_numpy(np.float64),
+        spec.calibration_seconds,
+        spec.calibration_margin,
+        physical,
+    )
+
+
+def _score(
+    spec: RunSpec | BaselineSpec,
+    df: pd.DataFrame,
+    predictions: np.ndarray,
+    cumulants: np.ndarray,
+    returns: np.ndarray,
+) -> tuple[dict[str, Any], pd.DataFrame, pd.DataFrame]:
+    """The error columns, the end-of-stream trace and the whole log of one run's predictions."""
+    mae = mae_last_fraction(predictions, returns, spec.options.eval_fraction)
+    known = np.isfinite(returns)
+    span = signal_range(returns[known])
+    metrics = {"n_steps": len(df), "mae": mae, "mae_normalised": mae / span}
+    log = prediction_log(predictions, cumulants, returns, time=df["time"].to_numpy(np.float64))
+    complete = log[known]
+    end = complete["time"].iloc[-1] if len(complete) else log["time"].iloc[-1]
+    trace = complete[complete["time"] >= end - spec.options.trace_seconds].reset_index(drop=True)
+    return metrics, trace, log
+
+
+def _run_baseline(spec: BaselineSpec, df: pd.DataFrame, wall: float) -> dict[str, Any]:
+    cumulants = np.ascontiguousarray(df[spec.gvf.cumulant].to_numpy(np.float64))
+    returns = realised_return(cumulants, spec.gvf.gamma)
+    baseline = BASELINES[spec.name]
+    predictions = baseline.predict(
+        BaselineInput(
+            stream=df,
+            cumulants=cumulants,
+            gamma=spec.gvf.gamma,
+            alpha=spec.gvf.alpha,
+            lam=spec.gvf.lam,
+            alpha_per_active=spec.gvf.alpha_per_active,
+            eval_start=evaluation_start(returns, spec.options.eval_fraction),
+            bin_seconds=spec.bin_seconds,
+        )
+    )
+    metrics, trace, log = _score(spec, df, predictions, cumulants, returns)
+    finite = bool(np.isfinite(predictions).all())
+    row = spec.fields() | {
+        "baseline": True,
+        "n_features": baseline.n_features,
+        "active_features": float(baseline.n_features),
+        "features_touched": baseline.n_features,
+        "clipped_fraction": math.nan,
+        **metrics,
+        "diverged": not finite,
+        "diverged_at": None if finite else int(np.flatnonzero(~np.isfinite(predictions))[0]),
+        **dict.fromkeys(TIMING_COLUMNS[:-1], math.nan),
+        "wall_s": time.perf_counter() - wall,
+    }
+    return {"row": row, "trace": trace, "log": log if spec.options.log_predictions else None}
+
+
+def run_task(spec: RunSpec | BaselineSpec, stream: pd.DataFrame | str | Path) -> dict[str, Any]:
+    """Run one configuration (or baseline) on one stream.
 
     Args:
         spec: What to run.
@@ -123,9 +223,11 @@ def run_task(spec: RunSpec, stream: pd.DataFrame | str | Path) -> dict[str, Any]
     """
     wall = time.perf_counter()
     df = _load_stream(stream)
-    x = np.ascontiguousarray(df[list(SENSOR_SUBSETS[spec.sensors])].to_numpy(np.float64))
+    if isinstance(spec, BaselineSpec):
+        return _run_baseline(spec, df, wall)
+    x = np.ascontiguousarray(df[list(spec.signals)].to_numpy(np.float64))
     cumulants = np.ascontiguousarray(df[spec.gvf.cumulant].to_numpy(np.float64))
-    low, high = signal_bounds(SENSOR_SUBSETS[spec.sensors])
+    low, high = _bounds(spec, df, x)
     coder = spec.entry.build(low, high, spec.coder_params)
 
     indices, values = coder.features_batch(x)
@@ -133,25 +235,19 @@ def run_task(spec: RunSpec, stream: pd.DataFrame | str | Path) -> dict[str, Any]
     gamma = spec.gvf.gamma
     predictions = learner.run(indices, cumulants, gamma, values=values)
     returns = realised_return(cumulants, gamma)
-    fraction = spec.options.eval_fraction
-    mae = mae_last_fraction(predictions, returns, fraction)
-    known = np.isfinite(returns)
-    span = signal_range(returns[known])
+    metrics, trace, log = _score(spec, df, predictions, cumulants, returns)
     timing = _time_online(spec, coder, x, cumulants)
 
     row = spec.fields() | {
+        "baseline": False,
         "n_features": int(coder.n_features),
         "active_features": mean_active(spec.entry, indices),
-        "n_steps": len(df),
-        "mae": mae,
-        "mae_normalised": mae / span,
+        "features_touched": features_touched(spec.entry, indices),
+        "clipped_fraction": float(np.mean((x < low) | (x > high))),
+        **metrics,
         "diverged": learner.diverged,
         "diverged_at": learner.diverged_at,
     }
-    log = prediction_log(predictions, cumulants, returns, time=df["time"].to_numpy(np.float64))
-    complete = log[known]
-    end = complete["time"].iloc[-1] if len(complete) else log["time"].iloc[-1]
-    trace = complete[complete["time"] >= end - spec.options.trace_seconds].reset_index(drop=True)
     row |= timing | {"wall_s": time.perf_counter() - wall}
     return {
         "row": row,

@@ -104,7 +104,7 @@ BAD = [
     (with_line("gvf", 'cumulant = "shoulder_angle"'), "[gvf].cumulant: expected one of"),
     (
         with_line("sensors", 'subsets = ["3d"]'),
-        "[sensors].subsets: expected a non-empty list of names from 2d, 8d, 12d",
+        "[sensors].subsets: unknown subset '3d'; allowed: 2d, 8d, 12d, all",
     ),
     (with_line("selective_kanerva", "eta = [1.5]"), "[selective_kanerva].eta: expected"),
     (
