@@ -1,24 +1,32 @@
-"""Compiled kernels of the sparse true online TD(lambda) with a shared, lazily scaled trace.
+"""Compiled kernels of sparse true online TD(lambda) over groups of lazily scaled dutch traces.
 
-Private: only :mod:`agents.td` calls these, after validating shapes and dtypes. The state of
-one learner (one dutch trace, ``G`` weight columns) lives in four arrays, few so that a call
-from Python stays cheap:
+Private: only :mod:`agents._state` calls these, after validating shapes and dtypes. A
+*group* is one dutch trace and its ``G`` weight columns (the GVFs that share gamma, lambda
+and alpha). Every kernel steps all groups of a learner in one call; a
+:class:`agents.SharedTraceTD` is one group, a :class:`agents.Horde` several. The state lives
+in a few arrays, so that a call from Python stays cheap:
 
-- ``rec`` (n, W >= 2 + G) float64, one row per feature:
-  ``[e_tilde, epoch, theta_tilde_0..G-1, padding]`` (the epoch as a float, exact below
-  2**53); one feature is one memory record, padded to 32 bytes when ``G = 1``.
-- ``hist`` (capacity, 1 + G): for every finished epoch ``k``, ``[s_k, A_k[0..G-1]]``.
-- ``st`` float64 rows: ``st[SC]`` scalars (indexed by ``S``, ``GAMMA_CUR``, ...), rows
-  ``A``, ``V``, ``VOLD``, ``VNEXT``, ``MAXC`` per column, ``CUM`` (cumulants in), ``OUT``
-  (predictions out) and ``CUR_VAL`` (the current state's feature values).
-- ``it`` int64 rows: ``it[CNT]`` counters (``K``, ``STARTED``, ``TIME``, ``NCUR``,
-  ``BINARY``, ``ERR``, then per column the time it diverged, -1 while finite) and ``it[CUR_IDX]``
-  (the current state's feature indices).
+- ``rec`` (n, W) float64, one row per feature; group ``g`` owns the columns
+  ``layout[g, REC_BASE] + [TRACE, EPOCH_OF, THETA .. THETA + G - 1]``: its ``e_tilde``, the
+  epoch the row was last brought up to date in (a float, exact below 2**53) and its
+  ``theta_tilde`` per column. An active feature's weights over a group's GVFs are therefore
+  contiguous, and the inner loops over GVFs are unit-stride.
+- ``hist`` (capacity, H): for every finished epoch ``k`` of group ``g``, its scale and
+  accumulators ``[s_k, A_k[0..G-1]]`` at columns ``layout[g, HIST_BASE]`` onwards.
+- ``st`` (groups, N_ST_ROWS, width) float64: per group the scalar row ``st[g, SCALARS]``
+  (indexed by :data:`SCALAR_COLUMNS`) and the per-column rows :data:`ST_ROWS`.
+- ``it`` (groups, N_IT_ROWS, width) int64: per group the counters ``it[g, COUNTERS]``
+  (:data:`COUNTER_COLUMNS`, then per column the time it diverged, -1 while finite) and the
+  current state's feature indices ``it[g, CUR_IDX]``.
+- ``layout`` (groups, N_LAYOUT) int64: per group its column bases, its number of columns and
+  the offset of its first column in the learner's output order (:data:`LAYOUT_COLUMNS`);
+  ``cols`` maps that output order to the caller's (``out[cols[k]]``).
 
 Within an epoch the true values are ``e = s * e_tilde`` and
 ``theta = theta_tilde + e_tilde * A``. A feature row is brought up to date (:func:`_catch_up`)
-when touched. Kernels that take feature indices from a caller check them before any memory
-access and return a non-zero code instead of indexing out of bounds.
+when touched. A step is atomic: every input of every group (indices, values, cumulants,
+gammas, room) is checked before any group learns, and a failure returns a code, changing
+nothing.
 """
 
 from __future__ import annotations
@@ -30,64 +38,103 @@ from agents.config import CACHE
 
 __all__: list[str] = []
 
-# rows of st
-SC, A, V, VOLD, VNEXT, MAXC, CUM, OUT, CUR_VAL = range(9)
-N_ST_ROWS = 9
-# columns of st[SC]
-S, GAMMA_CUR, ALPHA, LAM, PER_ACTIVE, RENORM, FLUSH, DIVF = range(8)
-N_SC = 8
-# rows of it, and columns of it[CNT] (then one "diverged at" per column)
-CNT, CUR_IDX = range(2)
-K, STARTED, TIME, NCUR, BINARY, ERR = range(6)
-N_CNT = 6
+ST_ROWS = (
+    "scalars",
+    "acc",
+    "pred",
+    "pred_old",
+    "pred_next",
+    "max_abs_cumulant",
+    "cumulant",
+    "out",
+    "cur_values",
+)
+"""Rows of ``st[g]``: scalars, then per column A, V, V_old, V_next, max |C|, C in, output
+(also the scratch of the x part of the update) and the current state's feature values."""
+SCALARS, ACC, PRED, PRED_OLD, PRED_NEXT, MAX_ABS_C, CUMULANT, OUT, CUR_VALUES = range(len(ST_ROWS))
+N_ST_ROWS = len(ST_ROWS)
 
-OK, BAD_INDEX, BAD_VALUE, BAD_CUMULANT, NEED_ROOM = range(5)
+SCALAR_COLUMNS = ("scale", "gamma_cur", "alpha", "lam", "per_active", "renorm", "flush", "divf")
+SCALE, GAMMA_CUR, ALPHA, LAM, PER_ACTIVE, RENORM, FLUSH, DIV_FACTOR = range(len(SCALAR_COLUMNS))
+N_SCALARS = len(SCALAR_COLUMNS)
+
+IT_ROWS = ("counters", "cur_idx")
+COUNTERS, CUR_IDX = range(len(IT_ROWS))
+N_IT_ROWS = len(IT_ROWS)
+
+COUNTER_COLUMNS = ("epoch", "started", "time", "n_cur", "binary")
+EPOCH, STARTED, TIME, N_CUR, BINARY = range(len(COUNTER_COLUMNS))
+DIVERGED_AT = len(COUNTER_COLUMNS)
+"""``it[g, COUNTERS, DIVERGED_AT + j]``: when column ``j`` diverged (-1 while finite)."""
+
+RECORD_FIELDS = ("trace", "epoch_of", "theta")
+TRACE, EPOCH_OF, THETA = range(len(RECORD_FIELDS))
+"""Offsets from a group's base column in ``rec``; ``THETA`` is the first of ``G`` columns."""
+
+LAYOUT_COLUMNS = ("rec_base", "hist_base", "n_cols", "out_base")
+REC_BASE, HIST_BASE, N_COLS, OUT_BASE = range(len(LAYOUT_COLUMNS))
+N_LAYOUT = len(LAYOUT_COLUMNS)
+
+ERRORS = ("ok", "bad_index", "bad_value", "bad_cumulant", "bad_gamma", "need_room")
+OK, BAD_INDEX, BAD_VALUE, BAD_CUMULANT, BAD_GAMMA, NEED_ROOM = range(len(ERRORS))
+
+_JIT = {"cache": CACHE, "error_model": "numpy"}
 
 
-@numba.njit(cache=CACHE, inline="always")
+@numba.njit(inline="always", **_JIT)
 def _val(val, j):
     if val.shape[0] == 0:
         return 1.0
     return val[j]
 
 
-@numba.njit(cache=CACHE)
-def _check(idx, val, c, n):
-    """Return a non-zero code if an index is outside [0, n) or a value/cumulant not finite."""
+@numba.njit(**_JIT)
+def _check_features(idx, val, n):
+    """A non-zero code if an index is outside [0, n) or a value is not finite."""
     for j in range(idx.shape[0]):
         if idx[j] < 0 or idx[j] >= n:
             return BAD_INDEX
     for j in range(val.shape[0]):
         if not np.isfinite(val[j]):
             return BAD_VALUE
-    for g in range(c.shape[0]):
-        if not np.isfinite(c[g]):
-            return BAD_CUMULANT
     return OK
 
 
-@numba.njit(cache=CACHE)
-def _catch_up(rec, hist, rows, k_now, n_col, flush):
-    """Carry the features ``rows`` from their epochs to ``k_now`` (a few epochs at most each).
+@numba.njit(**_JIT)
+def _no_room(hist, it, m):
+    """Whether some group lacks history room for two more epochs or ``it`` for ``m`` features."""
+    if m > it.shape[2]:
+        return True
+    for grp in range(it.shape[0]):
+        if it[grp, COUNTERS, EPOCH] + 2 > hist.shape[0]:
+            return True
+    return False
+
+
+@numba.njit(**_JIT)
+def _catch_up(rec, hist, rows, k_now, base, hbase, n_col, flush):
+    """Carry a group's part of the feature rows ``rows`` from their epochs to ``k_now``.
 
     One call for a whole state: the check is almost always a no-op, and a numba call per
     feature would cost more than the work.
     """
     for j in range(rows.shape[0]):
         row = rows[j]
-        if rec[row, 1] == k_now:
+        if rec[row, base + EPOCH_OF] == k_now:
             continue
-        et = rec[row, 0]
+        et = rec[row, base + TRACE]
         if et != 0.0:
-            ep = np.int64(rec[row, 1])
+            ep = np.int64(rec[row, base + EPOCH_OF])
+            theta = rec[row, base + THETA : base + THETA + n_col]
             # The first epoch may barely shrink an entry touched late in it; only the decay
             # over later epochs counts towards flushing.
             decay = 1.0
             first = True
             while ep < k_now and et != 0.0:
+                acc = hist[ep, hbase + 1 : hbase + 1 + n_col]
                 for g in range(n_col):
-                    rec[row, 2 + g] += et * hist[ep, 1 + g]
-                s_k = hist[ep, 0]
+                    theta[g] += et * acc[g]
+                s_k = hist[ep, hbase]
                 et *= s_k
                 if not first:
                     decay *= s_k
@@ -95,215 +142,279 @@ def _catch_up(rec, hist, rows, k_now, n_col, flush):
                         et = 0.0
                 first = False
                 ep += 1
-            rec[row, 0] = et
-        rec[row, 1] = k_now
+            rec[row, base + TRACE] = et
+        rec[row, base + EPOCH_OF] = k_now
 
 
-@numba.njit(cache=CACHE)
-def _dot(rec, g, a_g, idx, val):
-    """Column ``g`` of theta dotted with the (synced) features ``idx``/``val``."""
-    total = 0.0
+@numba.njit(**_JIT)
+def _dot(rec, base, acc, idx, val, total):
+    """``total[g]`` = column ``g`` of the group's theta dotted with the (synced) features."""
+    n_col = total.shape[0]
+    for g in range(n_col):
+        total[g] = 0.0
     for j in range(idx.shape[0]):
         i = idx[j]
-        total += (rec[i, 2 + g] + rec[i, 0] * a_g) * _val(val, j)
-    return total
+        x = _val(val, j)
+        et = rec[i, base + TRACE]
+        theta = rec[i, base + THETA : base + THETA + n_col]
+        for g in range(n_col):
+            total[g] += (theta[g] + et * acc[g]) * x
 
 
-@numba.njit(cache=CACHE)
-def _new_epoch(hist, st, it, n_col):
-    """Close the current epoch: record its scale and accumulators, restart at s = 1, A = 0."""
-    k_now = it[CNT, K]
-    hist[k_now, 0] = st[SC, S]
+@numba.njit(**_JIT)
+def _new_epoch(hist, st, it, hbase, n_col):
+    """Close the group's current epoch: record its scale and accumulators; s = 1, A = 0."""
+    k_now = it[COUNTERS, EPOCH]
+    hist[k_now, hbase] = st[SCALARS, SCALE]
     for g in range(n_col):
-        hist[k_now, 1 + g] = st[A, g]
-        st[A, g] = 0.0
-    it[CNT, K] = k_now + 1
-    st[SC, S] = 1.0
+        hist[k_now, hbase + 1 + g] = st[ACC, g]
+        st[ACC, g] = 0.0
+    it[COUNTERS, EPOCH] = k_now + 1
+    st[SCALARS, SCALE] = 1.0
 
 
-@numba.njit(cache=CACHE)
-def _predict(rec, st, it, idx, val, n_col, out):
-    """Each column's prediction for (synced) ``idx``; flags divergence, writes ``out``."""
+@numba.njit(**_JIT)
+def _predict(rec, st, it, base, idx, val, n_col):
+    """Each column's prediction for (synced) ``idx`` into ``st[OUT]``; flags divergence."""
+    pred = st[PRED, :n_col]
+    _dot(rec, base, st[ACC, :n_col], idx, val, pred)
+    divf = st[SCALARS, DIV_FACTOR]
     for g in range(n_col):
-        v = _dot(rec, g, st[A, g], idx, val)
-        st[V, g] = v
-        if it[CNT, N_CNT + g] < 0 and (
-            not np.isfinite(v) or abs(v) > st[SC, DIVF] * (1.0 + st[MAXC, g])
+        v = pred[g]
+        if it[COUNTERS, DIVERGED_AT + g] < 0 and (
+            not np.isfinite(v) or abs(v) > divf * (1.0 + st[MAX_ABS_C, g])
         ):
-            it[CNT, N_CNT + g] = it[CNT, TIME]
-        out[g] = v if it[CNT, N_CNT + g] < 0 else np.nan
+            it[COUNTERS, DIVERGED_AT + g] = it[COUNTERS, TIME]
+        st[OUT, g] = v if it[COUNTERS, DIVERGED_AT + g] < 0 else np.nan
 
 
-@numba.njit(cache=CACHE)
+@numba.njit(**_JIT)
 def _set_current(st, it, idx, val):
     m = idx.shape[0]
     for j in range(m):
         it[CUR_IDX, j] = idx[j]
     if val.shape[0] > 0:
         for j in range(m):
-            st[CUR_VAL, j] = val[j]
-    it[CNT, NCUR] = m
-    it[CNT, BINARY] = 1 if val.shape[0] == 0 else 0
+            st[CUR_VALUES, j] = val[j]
+    it[COUNTERS, N_CUR] = m
+    it[COUNTERS, BINARY] = 1 if val.shape[0] == 0 else 0
 
 
-@numba.njit(cache=CACHE)
-def _start(rec, hist, st, it, idx, val, out):
+@numba.njit(**_JIT)
+def _start(rec, hist, st, it, base, hbase, n_col, idx, val):
     """Begin an episode in the state ``idx``: clear the trace (a zero-scale epoch), predict."""
-    n_col = hist.shape[1] - 1
-    st[SC, S] = 0.0
-    _new_epoch(hist, st, it, n_col)
+    st[SCALARS, SCALE] = 0.0
+    _new_epoch(hist, st, it, hbase, n_col)
     # the cleared trace makes the first state's continuation irrelevant; 1 keeps s = 1
-    st[SC, GAMMA_CUR] = 1.0
-    if it[CNT, STARTED] == 1:
-        it[CNT, TIME] += 1
-    it[CNT, STARTED] = 1
-    _catch_up(rec, hist, idx, it[CNT, K], n_col, st[SC, FLUSH])
-    _predict(rec, st, it, idx, val, n_col, out)
+    st[SCALARS, GAMMA_CUR] = 1.0
+    if it[COUNTERS, STARTED] == 1:
+        it[COUNTERS, TIME] += 1
+    it[COUNTERS, STARTED] = 1
+    _catch_up(rec, hist, idx, it[COUNTERS, EPOCH], base, hbase, n_col, st[SCALARS, FLUSH])
+    _predict(rec, st, it, base, idx, val, n_col)
     for g in range(n_col):
-        st[VOLD, g] = st[V, g]
+        st[PRED_OLD, g] = st[PRED, g]
     _set_current(st, it, idx, val)
 
 
-@numba.njit(cache=CACHE)
-def _advance(rec, hist, st, it, idx, val, c, gamma, out):
-    """One transition of true online TD(lambda) into the state ``idx``; O(active * G)."""
-    n_col = hist.shape[1] - 1
-    n_cur = it[CNT, NCUR]
+@numba.njit(**_JIT)
+def _advance(rec, hist, st, it, base, hbase, n_col, idx, val, gamma):
+    """One transition of a group into the state ``idx`` (cumulants in ``st[CUMULANT]``).
+
+    O(active * G); the predictions are left in ``st[OUT]``.
+    """
+    n_cur = it[COUNTERS, N_CUR]
     cidx = it[CUR_IDX, :n_cur]
-    cval = st[CUR_VAL, :0] if it[CNT, BINARY] == 1 else st[CUR_VAL, :n_cur]
-    flush = st[SC, FLUSH]
-    alpha = st[SC, ALPHA]
-    if st[SC, PER_ACTIVE] != 0.0 and n_cur > 0:
+    cval = st[CUR_VALUES, :0] if it[COUNTERS, BINARY] == 1 else st[CUR_VALUES, :n_cur]
+    flush = st[SCALARS, FLUSH]
+    alpha = st[SCALARS, ALPHA]
+    if st[SCALARS, PER_ACTIVE] != 0.0 and n_cur > 0:
         alpha /= n_cur
-    gl = st[SC, GAMMA_CUR] * st[SC, LAM]
+    gl = st[SCALARS, GAMMA_CUR] * st[SCALARS, LAM]
     # Touch the next state's records first: independent loads overlap their cache misses.
     touched = 0.0
     for j in range(idx.shape[0]):
-        touched += rec[idx[j], 1]
+        touched += rec[idx[j], base + EPOCH_OF]
     ex = 0.0
     for j in range(n_cur):
-        ex += rec[cidx[j], 0] * _val(cval, j)
-    ex *= st[SC, S]
+        ex += rec[cidx[j], base + TRACE] * _val(cval, j)
+    ex *= st[SCALARS, SCALE]
     # e <- gamma lam e, lazily; a new epoch before the stored values lose precision
-    st[SC, S] *= gl
-    if st[SC, S] < st[SC, RENORM]:
-        _new_epoch(hist, st, it, n_col)
-        _catch_up(rec, hist, cidx, it[CNT, K], n_col, flush)
-    s = st[SC, S]
-    k_now = it[CNT, K]
-    _catch_up(rec, hist, idx, k_now, n_col, flush)
-    for g in range(n_col):
-        st[VNEXT, g] = _dot(rec, g, st[A, g], idx, val)
+    st[SCALARS, SCALE] *= gl
+    if st[SCALARS, SCALE] < st[SCALARS, RENORM]:
+        _new_epoch(hist, st, it, hbase, n_col)
+        _catch_up(rec, hist, cidx, it[COUNTERS, EPOCH], base, hbase, n_col, flush)
+    s = st[SCALARS, SCALE]
+    _catch_up(rec, hist, idx, it[COUNTERS, EPOCH], base, hbase, n_col, flush)
+    acc = st[ACC, :n_col]
+    v_next = st[PRED_NEXT, :n_col]
+    _dot(rec, base, acc, idx, val, v_next)
     # theta <- theta + (delta + v - v_old) e - alpha (v - v_old) x, with e the updated trace;
-    # per column: the A increment (for the e part) and xc (for the x part)
+    # per column: the A increment (kept in PRED meanwhile) and xc (in OUT) for the x part
+    c = st[CUMULANT, :n_col]
+    xc = st[OUT, :n_col]
     for g in range(n_col):
-        st[VOLD, g], v_old = st[VNEXT, g], st[VOLD, g]
-        if it[CNT, N_CNT + g] >= 0:
-            st[OUT, g] = 0.0
+        st[PRED_OLD, g], v_old = v_next[g], st[PRED_OLD, g]
+        if it[COUNTERS, DIVERGED_AT + g] >= 0:
+            xc[g] = 0.0
             continue
-        v = st[V, g]
-        delta = c[g] + gamma * st[VNEXT, g] - v
-        st[OUT, g] = alpha * (v - v_old)
-        st[MAXC, g] = max(st[MAXC, g], abs(c[g]))
-        # the increment of A is applied after e_tilde changes; keep it in V meanwhile
-        st[V, g] = (delta + v - v_old) * s
+        v = st[PRED, g]
+        delta = c[g] + gamma * v_next[g] - v
+        xc[g] = alpha * (v - v_old)
+        st[MAX_ABS_C, g] = max(st[MAX_ABS_C, g], abs(c[g]))
+        # the increment of A is applied after e_tilde changes
+        st[PRED, g] = (delta + v - v_old) * s
     # e <- e + alpha (1 - gamma lam e.x) x, keeping theta unchanged (theta_tilde -= d A),
     # fused with the x part of the theta update
     a = alpha * (1.0 - gl * ex) / s
-    if n_col == 1:  # the common case, with its two coefficients kept in registers
-        a_0 = st[A, 0]
-        xc_0 = st[OUT, 0]
-        for j in range(n_cur):
-            i = cidx[j]
-            x = _val(cval, j)
-            rec[i, 0] += a * x
-            rec[i, 2] -= (a * a_0 + xc_0) * x
-    else:
-        for j in range(n_cur):
-            i = cidx[j]
-            x = _val(cval, j)
-            rec[i, 0] += a * x
-            for g in range(n_col):
-                rec[i, 2 + g] -= (a * st[A, g] + st[OUT, g]) * x
+    for j in range(n_cur):
+        i = cidx[j]
+        x = _val(cval, j)
+        rec[i, base + TRACE] += a * x
+        theta = rec[i, base + THETA : base + THETA + n_col]
+        for g in range(n_col):
+            theta[g] -= (a * acc[g] + xc[g]) * x
     for g in range(n_col):
-        if it[CNT, N_CNT + g] < 0:
-            st[A, g] += st[V, g]
-    st[SC, GAMMA_CUR] = gamma
-    it[CNT, TIME] += 1
+        if it[COUNTERS, DIVERGED_AT + g] < 0:
+            acc[g] += st[PRED, g]
+    st[SCALARS, GAMMA_CUR] = gamma
+    it[COUNTERS, TIME] += 1
     if touched < 0.0:  # never: epochs are >= 0; keeps the touching loop from being removed
         return
-    _predict(rec, st, it, idx, val, n_col, out)
+    _predict(rec, st, it, base, idx, val, n_col)
     _set_current(st, it, idx, val)
 
 
-@numba.njit(cache=CACHE)
-def _step(rec, hist, st, it, idx, val, gamma, c_0):
-    """Validate one transition's inputs, then :func:`_advance`.
-
-    The cumulants are in ``st[CUM]``; with a single column, ``c_0`` is its cumulant (it is
-    written there, saving the caller an array write). Returns column 0's prediction; NaN
-    also on failure, with the reason in ``it[CNT, ERR]`` (NEED_ROOM, changing nothing, if
-    ``hist`` lacks room for two more epochs or ``it``/``st`` for the state's features).
-    """
-    n_col = hist.shape[1] - 1
-    it[CNT, ERR] = OK
-    if it[CNT, K] + 2 > hist.shape[0] or idx.shape[0] > it.shape[1]:
-        it[CNT, ERR] = NEED_ROOM
-        return np.nan
-    if n_col == 1:
-        st[CUM, 0] = c_0
-    code = _check(idx, val, st[CUM, :n_col], rec.shape[0])
-    if code != OK:
-        it[CNT, ERR] = code
-        return np.nan
-    _advance(rec, hist, st, it, idx, val, st[CUM, :n_col], gamma, st[OUT, :n_col])
-    return st[OUT, 0]
+@numba.njit(**_JIT)
+def _scatter(st, layout, cols, out):
+    """Every group's ``st[g, OUT]`` into ``out`` in the caller's order."""
+    for grp in range(layout.shape[0]):
+        ob = layout[grp, OUT_BASE]
+        for g in range(layout[grp, N_COLS]):
+            out[cols[ob + g]] = st[grp, OUT, g]
 
 
-@numba.njit(cache=CACHE)
-def _start_checked(rec, hist, st, it, idx, val):
-    n_col = hist.shape[1] - 1
-    if it[CNT, K] + 2 > hist.shape[0] or idx.shape[0] > it.shape[1]:
+@numba.njit(**_JIT)
+def _start_all(rec, hist, st, it, layout, cols, idx, val, out):
+    """Validate, then start every group in the state ``idx``; returns an error code."""
+    if _no_room(hist, it, idx.shape[0]):
         return NEED_ROOM
-    code = _check(idx, val, st[CUM, :0], rec.shape[0])
+    code = _check_features(idx, val, rec.shape[0])
     if code != OK:
         return code
-    _start(rec, hist, st, it, idx, val, st[OUT, :n_col])
+    for grp in range(layout.shape[0]):
+        lay = layout[grp]
+        _start(rec, hist, st[grp], it[grp], lay[REC_BASE], lay[HIST_BASE], lay[N_COLS], idx, val)
+    _scatter(st, layout, cols, out)
     return OK
 
 
-@numba.njit(cache=CACHE)
-def _run(rec, hist, st, it, flat_idx, offsets, flat_val, cs, gammas, out):
+@numba.njit(**_JIT)
+def _step_all(rec, hist, st, it, layout, cols, idx, val, cums, gammas, out):
+    """One transition of every group, atomic: everything is validated before any group learns.
+
+    ``cums`` holds the cumulants in the caller's order, ``gammas`` one continuation per group.
+    Returns the error code (OK, or the first failing check, changing nothing) and, on
+    success, writes the predictions to ``out`` in the caller's order.
+    """
+    if _no_room(hist, it, idx.shape[0]):
+        return NEED_ROOM
+    code = _check_features(idx, val, rec.shape[0])
+    if code != OK:
+        return code
+    n_groups = layout.shape[0]
+    for grp in range(n_groups):
+        if not 0.0 <= gammas[grp] <= 1.0:
+            return BAD_GAMMA
+        ob = layout[grp, OUT_BASE]
+        for g in range(layout[grp, N_COLS]):
+            c = cums[cols[ob + g]]
+            if not np.isfinite(c):
+                return BAD_CUMULANT
+            st[grp, CUMULANT, g] = c
+    for grp in range(n_groups):
+        lay = layout[grp]
+        _advance(rec, hist, st[grp], it[grp], lay[REC_BASE], lay[HIST_BASE], lay[N_COLS],
+                 idx, val, gammas[grp])  # fmt: skip
+    _scatter(st, layout, cols, out)
+    return OK
+
+
+@numba.njit(**_JIT)
+def _run_all(rec, hist, st, it, layout, cols, flat_idx, offsets, flat_val, cs, gammas, out):
     """A whole stream (ragged rows ``offsets[t]:offsets[t+1]``), inputs already validated.
 
+    ``cs[t]`` are row ``t``'s cumulants in the caller's order, ``gammas[t]`` one per group.
     Stops early, returning the number of rows done, when ``hist`` has no room for two more
     epochs (the caller grows it and continues); ``it``/``st`` must hold the longest row.
     """
     binary = flat_val.shape[0] == 0
     n_rows = offsets.shape[0] - 1
     for t in range(n_rows):
-        if it[CNT, K] + 2 > hist.shape[0]:
-            return t
         lo = offsets[t]
         hi = offsets[t + 1]
+        if _no_room(hist, it, 0):
+            return t
         idx = flat_idx[lo:hi]
         val = flat_val[:0] if binary else flat_val[lo:hi]
-        if it[CNT, STARTED] == 0:
-            _start(rec, hist, st, it, idx, val, out[t])
-        else:
-            _advance(rec, hist, st, it, idx, val, cs[t], gammas[t], out[t])
+        for grp in range(layout.shape[0]):
+            lay = layout[grp]
+            base, hbase, n_col, ob = lay[REC_BASE], lay[HIST_BASE], lay[N_COLS], lay[OUT_BASE]
+            if it[grp, COUNTERS, STARTED] == 0:
+                _start(rec, hist, st[grp], it[grp], base, hbase, n_col, idx, val)
+            else:
+                for g in range(n_col):
+                    st[grp, CUMULANT, g] = cs[t, cols[ob + g]]
+                _advance(rec, hist, st[grp], it[grp], base, hbase, n_col, idx, val,
+                         gammas[t, grp])  # fmt: skip
+        _scatter(st, layout, cols, out[t])
     return n_rows
 
 
-@numba.njit(cache=CACHE)
-def _materialise(rec, hist, k_now, a_now, flush):
-    """Dense theta (n, G) from a copy of the records, every row brought to epoch ``k_now``."""
-    n = rec.shape[0]
-    n_col = a_now.shape[0]
-    work = rec.copy()
-    _catch_up(work, hist, np.arange(n), k_now, n_col, flush)
-    out = np.empty((n, n_col))
-    for i in range(n):
+@numba.njit(**_JIT)
+def _predict_all(rec, hist, st, it, layout, cols, idx, val, out):
+    """Every column's prediction for the state ``idx``, changing no state.
+
+    The touched rows are copied and brought up to date in the copy, with the same operations
+    a step performs, so the result equals the prediction a step into ``idx`` would return
+    now. Returns an error code.
+    """
+    code = _check_features(idx, val, rec.shape[0])
+    if code != OK:
+        return code
+    m = idx.shape[0]
+    work = np.empty((m, rec.shape[1]))
+    for j in range(m):
+        work[j] = rec[idx[j]]
+    rows = np.arange(m)
+    for grp in range(layout.shape[0]):
+        lay = layout[grp]
+        base, hbase, n_col, ob = lay[REC_BASE], lay[HIST_BASE], lay[N_COLS], lay[OUT_BASE]
+        k_now = it[grp, COUNTERS, EPOCH]
+        _catch_up(work, hist, rows, k_now, base, hbase, n_col, st[grp, SCALARS, FLUSH])
+        pred = np.empty(n_col)
+        _dot(work, base, st[grp, ACC, :n_col], rows, val, pred)
         for g in range(n_col):
-            out[i, g] = work[i, 2 + g] + work[i, 0] * a_now[g]
+            diverged = it[grp, COUNTERS, DIVERGED_AT + g] >= 0
+            out[cols[ob + g]] = np.nan if diverged else pred[g]
+    return OK
+
+
+@numba.njit(**_JIT)
+def _materialise(rec, hist, st, it, layout, cols):
+    """Dense theta (n, columns) in the caller's order, from a copy brought up to date."""
+    n = rec.shape[0]
+    work = rec.copy()
+    rows = np.arange(n)
+    out = np.empty((n, cols.shape[0]))
+    for grp in range(layout.shape[0]):
+        lay = layout[grp]
+        base, hbase, n_col, ob = lay[REC_BASE], lay[HIST_BASE], lay[N_COLS], lay[OUT_BASE]
+        _catch_up(work, hist, rows, it[grp, COUNTERS, EPOCH], base, hbase, n_col,
+                  st[grp, SCALARS, FLUSH])  # fmt: skip
+        for i in range(n):
+            for g in range(n_col):
+                out[i, cols[ob + g]] = (
+                    work[i, base + THETA + g] + work[i, base + TRACE] * st[grp, ACC, g]
+                )
     return out

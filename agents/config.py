@@ -7,13 +7,16 @@ when a decayed trace entry is dropped, and when a prediction counts as diverged.
 
 from __future__ import annotations
 
+import os
+
 import numba
 
 __all__ = ["CACHE", "DIVERGENCE_FACTOR", "FLUSH_BELOW", "RENORM_BELOW"]
 
-CACHE = not numba.config.BOUNDSCHECK
-"""Cache compiled kernels on disk, except under ``NUMBA_BOUNDSCHECK=1``: numba's cache ignores
-that flag and would load the unchecked machine code."""
+CACHE: bool = not numba.config.BOUNDSCHECK and os.environ.get("BENTO_GYM_NO_CACHE") != "1"
+"""Cache compiled kernels on disk, except under ``NUMBA_BOUNDSCHECK=1`` (numba's cache ignores
+that flag and would load the unchecked machine code) or ``BENTO_GYM_NO_CACHE=1`` (numba's
+cache loads pickled index files, so its directory must be trusted; this turns it off)."""
 
 RENORM_BELOW: float = 1e-4
 """A new trace epoch starts when the global trace scale ``s`` drops below this.

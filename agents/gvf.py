@@ -24,17 +24,20 @@ from typing import Any
 
 import numpy as np
 
-from agents.td import IndicesLike, SharedTraceTD, check_params
+from agents._state import Group, TraceGroups
+from agents._validation import (
+    check_alpha,
+    check_count,
+    check_flag,
+    check_gamma_like,
+    check_name,
+    check_unit,
+)
+from agents.td import IndicesLike, SharedTraceTD
 
 __all__ = ["GVF", "GammaLike", "Horde"]
 
 GammaLike = float | Callable[[Mapping[str, float]], float]
-
-
-def _check_cumulant(cumulant: object) -> str:
-    if not isinstance(cumulant, str) or not cumulant:
-        raise TypeError(f"cumulant must be a signal name (str), got {cumulant!r}")
-    return cumulant
 
 
 class GVF:
@@ -53,6 +56,7 @@ class GVF:
     def __init__(
         self,
         cumulant: str,
+        *,
         gamma: GammaLike,
         lam: float,
         alpha: float,
@@ -60,26 +64,19 @@ class GVF:
         alpha_per_active: bool = False,
         name: str | None = None,
     ) -> None:
-        self.cumulant = _check_cumulant(cumulant)
-        if not callable(gamma):
-            if isinstance(gamma, bool) or not isinstance(gamma, int | float | np.floating):
-                raise TypeError(f"gamma must be a number or a callable, got {gamma!r}")
-            if not 0.0 <= gamma <= 1.0:
-                raise ValueError(f"gamma must lie in [0, 1], got {gamma}")
-            gamma = float(gamma)
-        self.gamma: GammaLike = gamma
-        check_params(n_features, alpha, lam)
-        self.lam = float(lam)
-        self.alpha = float(alpha)
-        self.n_features = int(n_features)
-        self.alpha_per_active = bool(alpha_per_active)
+        self.cumulant = check_name("cumulant", cumulant)
+        self.gamma: GammaLike = check_gamma_like(gamma)  # type: ignore[assignment]
+        self.lam = check_unit("lam", lam)
+        self.alpha = check_alpha(alpha)
+        self.n_features = check_count("n_features", n_features)
+        self.alpha_per_active = check_flag("alpha_per_active", alpha_per_active)
         gname = getattr(gamma, "__name__", "fn") if callable(gamma) else f"{gamma:g}"
-        self.name = name if name is not None else f"{cumulant}@{gname}"
+        self.name = check_name("name", name) if name is not None else f"{cumulant}@{gname}"
         self._learner: SharedTraceTD | None = None
 
     def __repr__(self) -> str:
         return (
-            f"GVF(cumulant={self.cumulant!r}, gamma={self.gamma!r}, lam={self.lam}, "
+            f"GVF({self.cumulant!r}, gamma={self.gamma!r}, lam={self.lam}, "
             f"alpha={self.alpha}, n_features={self.n_features})"
         )
 
@@ -88,7 +85,10 @@ class GVF:
         """This GVF's own learner (made on first use, so a Horde's GVFs hold no weights)."""
         if self._learner is None:
             self._learner = SharedTraceTD(
-                self.n_features, self.alpha, self.lam, 1, alpha_per_active=self.alpha_per_active
+                self.n_features,
+                alpha=self.alpha,
+                lam=self.lam,
+                alpha_per_active=self.alpha_per_active,
             )
         return self._learner
 
@@ -133,6 +133,10 @@ class GVF:
     def start(self, indices: IndicesLike, values: object = None) -> float:
         """Enter a first state; returns its prediction."""
         return float(self.learner.start(indices, values)[0])
+
+    def predict(self, indices: IndicesLike, values: object = None) -> float:
+        """The prediction for a state, learning nothing (see :meth:`SharedTraceTD.predict`)."""
+        return float(self.learner.predict(indices, values)[0])
 
     def step(
         self, signals: Mapping[str, float], indices: IndicesLike, values: object = None
@@ -187,10 +191,13 @@ def _rows(signals: Any, n_steps: int) -> Sequence[Mapping[str, float]]:
 
 
 class Horde:
-    """Many GVFs over one feature vector, updated together; equal questions share a trace.
+    """Many GVFs over one feature vector, stepped together by one compiled call.
 
-    The Horde learns with its own shared learners (the GVFs here are the questions; their
-    own learners are not used).
+    GVFs with equal alpha, lambda, ``alpha_per_active`` and gamma form a trace group: one
+    dutch trace, and one weight column per GVF, laid out so that an active feature's weights
+    over a group's GVFs are contiguous. A step is atomic: every cumulant, gamma and index is
+    validated before any group learns. The GVFs here are the questions; their own learners
+    are not used.
 
     Args:
         gvfs: The questions, all with the same ``n_features``.
@@ -211,22 +218,21 @@ class Horde:
         groups: dict[tuple[Any, ...], list[int]] = {}
         for i, g in enumerate(gvfs):
             groups.setdefault(g.trace_key(), []).append(i)
-        self._members = [np.array(m, dtype=np.int64) for m in groups.values()]
-        self._learners = [
-            SharedTraceTD(
-                self.n_features,
-                gvfs[m[0]].alpha,
-                gvfs[m[0]].lam,
-                len(m),
-                alpha_per_active=gvfs[m[0]].alpha_per_active,
-            )
-            for m in self._members
-        ]
+        members = list(groups.values())
+        self._leaders = [gvfs[m[0]] for m in members]
+        specs = [Group(g.alpha, g.lam, g.alpha_per_active, len(m))
+                 for g, m in zip(self._leaders, members, strict=True)]  # fmt: skip
+        self._state = TraceGroups(self.n_features, specs, np.concatenate(members))
+        self._signal_names = sorted({g.cumulant for g in gvfs})
+        where = {name: k for k, name in enumerate(self._signal_names)}
+        self._signal_of = np.array([where[g.cumulant] for g in gvfs], dtype=np.int64)
+        self._gammas = np.zeros(len(members))
 
     @classmethod
     def for_signals(
         cls,
         signals: Sequence[str],
+        *,
         gammas: Sequence[GammaLike],
         lam: float,
         alpha: float,
@@ -236,16 +242,17 @@ class Horde:
         """One GVF per (signal, gamma): e.g. every signal at several time scales."""
         return cls(
             [
-                GVF(s, g, lam, alpha, n_features, alpha_per_active=alpha_per_active)
+                GVF(s, gamma=g, lam=lam, alpha=alpha, n_features=n_features,
+                    alpha_per_active=alpha_per_active)
                 for g in gammas
                 for s in signals
             ]
-        )
+        )  # fmt: skip
 
     @property
     def n_traces(self) -> int:
         """Number of dutch traces (groups of GVFs with equal alpha, gamma and lambda)."""
-        return len(self._learners)
+        return len(self._leaders)
 
     @property
     def names(self) -> list[str]:
@@ -253,55 +260,68 @@ class Horde:
         return [g.name for g in self.gvfs]
 
     @property
+    def time(self) -> int:
+        """Index of the current state (0 after the first start)."""
+        return self._state.time
+
+    @property
     def diverged(self) -> np.ndarray:
         """Per GVF: whether it diverged (stopped learning, predictions NaN)."""
-        out = np.zeros(len(self.gvfs), dtype=bool)
-        for m, learner in zip(self._members, self._learners, strict=True):
-            out[m] = learner.diverged
-        return out
+        return self._state.diverged_at() >= 0
 
     @property
     def diverged_at(self) -> np.ndarray:
         """Per GVF: the state index at which it diverged, -1 if it has not."""
-        out = np.full(len(self.gvfs), -1, dtype=np.int64)
-        for m, learner in zip(self._members, self._learners, strict=True):
-            out[m] = learner.diverged_at
-        return out
+        return self._state.diverged_at()
 
     @property
     def weights(self) -> np.ndarray:
         """Dense copy of every GVF's weights, shape (n_features, n_gvfs)."""
-        out = np.empty((self.n_features, len(self.gvfs)))
-        for m, learner in zip(self._members, self._learners, strict=True):
-            out[:, m] = learner.weights
-        return out
+        return self._state.weights()
 
     def start(self, indices: IndicesLike, values: object = None) -> np.ndarray:
         """Enter a first state; returns every GVF's prediction, shape (n_gvfs,)."""
-        out = np.empty(len(self.gvfs))
-        for m, learner in zip(self._members, self._learners, strict=True):
-            out[m] = learner.start(indices, values)
-        return out
+        return self._state.start(*self._state.features(indices, values)).copy()
+
+    def predict(self, indices: IndicesLike, values: object = None) -> np.ndarray:
+        """Every GVF's prediction for a state, learning nothing; shape (n_gvfs,)."""
+        return self._state.predict(*self._state.features(indices, values))
+
+    def cumulants_of(self, signals: Mapping[str, float]) -> np.ndarray:
+        """Every GVF's cumulant in ``signals``, shape (n_gvfs,) (ValueError naming one absent)."""
+        try:
+            values = np.array([signals[name] for name in self._signal_names], dtype=np.float64)
+        except KeyError:
+            missing = next(g for g in self.gvfs if g.cumulant not in signals)
+            missing.cumulant_of(signals)
+            raise
+        except (TypeError, ValueError):
+            raise TypeError("signals: every cumulant must be a real number") from None
+        return values[self._signal_of]
 
     def step(
         self, signals: Mapping[str, float], indices: IndicesLike, values: object = None
     ) -> np.ndarray:
-        """Learn from one transition; returns every GVF's prediction, shape (n_gvfs,)."""
-        out = np.empty(len(self.gvfs))
-        for m, learner in zip(self._members, self._learners, strict=True):
-            first = self.gvfs[m[0]]
-            cs = [self.gvfs[i].cumulant_of(signals) for i in m]
-            out[m] = learner.step(cs, first.gamma_of(signals), indices, values)
-        return out
+        """Learn from one transition; returns every GVF's prediction, shape (n_gvfs,).
+
+        Atomic: a missing or non-finite cumulant, a bad gamma or a bad index raises before any
+        GVF learns.
+        """
+        cums = self.cumulants_of(signals)
+        for k, leader in enumerate(self._leaders):
+            self._gammas[k] = leader.gamma_of(signals)
+        idx, val = self._state.features(indices, values)
+        return self._state.step(idx, val, cums, self._gammas).copy()
 
     def run(self, indices: IndicesLike, signals: object, values: object = None) -> np.ndarray:
-        """A whole stream, one compiled call per shared trace; returns (T, n_gvfs)."""
+        """A whole stream in one compiled call; returns (T, n_gvfs)."""
         n_steps = _n_rows(signals)
-        out = np.empty((n_steps, len(self.gvfs)))
-        for m, learner in zip(self._members, self._learners, strict=True):
-            first = self.gvfs[m[0]]
-            cs = np.column_stack(
-                [_column(signals, self.gvfs[i].cumulant, self.gvfs[i].name) for i in m]
+        columns = [_column(signals, g.cumulant, g.name) for g in self.gvfs]
+        cs = np.column_stack(columns) if columns else np.empty((n_steps, 0))
+
+        def gammas_of(n: int) -> np.ndarray:
+            return np.column_stack(
+                [np.broadcast_to(g.gamma_series(signals, n), (n,)) for g in self._leaders]
             )
-            out[:, m] = learner.run(indices, cs, first.gamma_series(signals, n_steps), values)
-        return out
+
+        return self._state.run(indices, cs, gammas_of, values)

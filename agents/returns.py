@@ -24,16 +24,9 @@ import math
 
 import numpy as np
 
-from agents.td import _stream_gamma
+from agents._validation import series, stream_gamma
 
 __all__ = ["complete_returns", "mae_last_fraction", "realised_return", "signal_range"]
-
-
-def _series(x: object, name: str) -> np.ndarray:
-    arr = np.asarray(x, dtype=np.float64)
-    if arr.ndim != 1:
-        raise ValueError(f"{name} must be 1-D (one value per step), got shape {arr.shape}")
-    return arr
 
 
 def complete_returns(gamma: float | np.ndarray, n_steps: int, tol: float = 1e-9) -> np.ndarray:
@@ -47,9 +40,11 @@ def complete_returns(gamma: float | np.ndarray, n_steps: int, tol: float = 1e-9)
     Returns:
         Boolean ``(n_steps,)`` mask, True where the return is complete.
     """
+    if isinstance(tol, bool) or not isinstance(tol, int | float | np.floating):
+        raise TypeError(f"tol must be a real number, got {type(tol).__name__}")
     if not tol > 0:
         raise ValueError(f"tol must be > 0, got {tol}")
-    g = _stream_gamma(gamma, n_steps)
+    g = stream_gamma(gamma, n_steps)
     weight = np.ones(n_steps)
     if n_steps > 1:
         weight[:-1] = np.cumprod(g[:0:-1])[::-1]
@@ -70,10 +65,10 @@ def realised_return(
     Returns:
         ``(T,)`` float64 realised returns.
     """
-    c = _series(cumulants, "cumulants")
+    c = series(cumulants, "cumulants")
     if not np.isfinite(c).all():
         raise ValueError("cumulants must be finite")
-    g = _stream_gamma(gamma, c.size)
+    g = stream_gamma(gamma, c.size)
     out = np.zeros(c.size)
     acc = 0.0
     for t in range(c.size - 2, -1, -1):
@@ -85,10 +80,15 @@ def realised_return(
 
 
 def signal_range(x: object) -> float:
-    """``max - min`` of a signal (the normaliser of the error); ValueError if not positive."""
-    arr = _series(x, "signal")
+    """``max - min`` of a signal (the normaliser of the error); ValueError if not positive.
+
+    NaN entries (the incomplete tail of a :func:`realised_return`) are ignored; the rest
+    must be finite, and at least one value must be left.
+    """
+    arr = series(x, "signal")
+    arr = arr[~np.isnan(arr)]
     if arr.size == 0 or not np.isfinite(arr).all():
-        raise ValueError("signal must be non-empty and finite")
+        raise ValueError("signal must hold at least one value and be finite apart from NaNs")
     span = float(arr.max() - arr.min())
     if span <= 0:
         raise ValueError("signal is constant: its range is 0, so the error cannot be normalised")
@@ -114,8 +114,8 @@ def mae_last_fraction(
     Returns:
         The error; ``inf`` if a scored prediction is not finite (a diverged learner).
     """
-    p = _series(predictions, "predictions")
-    r = _series(returns, "returns")
+    p = series(predictions, "predictions")
+    r = series(returns, "returns")
     if p.shape != r.shape:
         raise ValueError(f"predictions {p.shape} and returns {r.shape} must have one shape")
     if not 0.0 < fraction <= 1.0:

@@ -64,61 +64,13 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from agents import _kernels as kn
-from agents.config import DIVERGENCE_FACTOR, FLUSH_BELOW, RENORM_BELOW
+from agents._state import EMPTY, Group, TraceGroups, cumulant_array
+from agents._validation import check_alpha, check_count, check_flag, check_unit, stream_gamma
 
-__all__ = ["SharedTraceTD", "TrueOnlineTD", "check_params"]
-
-_EMPTY = np.empty(0, dtype=np.float64)
-_INT64 = np.dtype(np.int64)
-_FLOAT64 = np.dtype(np.float64)
-_ERRORS = {
-    kn.BAD_INDEX: "indices must lie in [0, n_features={n}) (got an index outside)",
-    kn.BAD_VALUE: "values must be finite",
-    kn.BAD_CUMULANT: "cumulant must be finite",
-}
+__all__ = ["IndicesLike", "SharedTraceTD", "TrueOnlineTD"]
 
 IndicesLike = np.ndarray | Sequence[int] | tuple[np.ndarray, np.ndarray]
-
-
-def _check_unit(name: str, x: float) -> float:
-    if isinstance(x, bool) or not isinstance(x, int | float | np.floating | np.integer):
-        raise TypeError(f"{name} must be a real number, got {type(x).__name__}")
-    if not 0.0 <= x <= 1.0:
-        raise ValueError(f"{name} must lie in [0, 1], got {x}")
-    return float(x)
-
-
-def check_params(n_features: int, alpha: float, lam: float, n_outputs: int = 1) -> None:
-    """Raise TypeError/ValueError naming the first bad learner parameter."""
-    for name, val in (("n_features", n_features), ("n_outputs", n_outputs)):
-        if isinstance(val, bool) or not isinstance(val, int | np.integer):
-            raise TypeError(f"{name} must be an int, got {type(val).__name__}")
-        if val < 1:
-            raise ValueError(f"{name} must be >= 1, got {val}")
-    if isinstance(alpha, bool) or not isinstance(alpha, int | float | np.floating):
-        raise TypeError(f"alpha must be a real number, got {type(alpha).__name__}")
-    if not (np.isfinite(alpha) and alpha > 0):
-        raise ValueError(f"alpha must be a finite number > 0, got {alpha}")
-    _check_unit("lam", lam)
-
-
-def _as_indices(indices: object, name: str = "indices") -> np.ndarray:
-    arr = np.asarray(indices)
-    if arr.size == 0:
-        return np.zeros(arr.shape, dtype=np.int64)
-    if arr.dtype.kind not in "iu":
-        raise TypeError(f"{name} must be integers, got dtype {arr.dtype}")
-    return np.ascontiguousarray(arr, dtype=np.int64)
-
-
-def _as_values(values: object, shape: tuple[int, ...]) -> np.ndarray:
-    arr = np.asarray(values)
-    if arr.dtype.kind not in "iuf":
-        raise TypeError(f"values must be real numbers, got dtype {arr.dtype}")
-    if arr.shape != shape:
-        raise ValueError(f"values must have the shape of indices {shape}, got {arr.shape}")
-    return np.ascontiguousarray(arr, dtype=np.float64)
+_INT64 = np.dtype(np.int64)
 
 
 class SharedTraceTD:
@@ -138,46 +90,31 @@ class SharedTraceTD:
     def __init__(
         self,
         n_features: int,
+        *,
         alpha: float,
         lam: float,
         n_outputs: int = 1,
-        *,
         alpha_per_active: bool = False,
     ) -> None:
-        check_params(n_features, alpha, lam, n_outputs)
-        self._lam = float(lam)
-        self._alpha = float(alpha)
-        self._n = int(n_features)
-        self._g = int(n_outputs)
-        self._per_active = bool(alpha_per_active)
-        self._rec = _records(self._n, 4 * -(-(2 + self._g) // 4))
-        self._hist = np.zeros((64, 1 + self._g))
-        # st and it share a width: the scalars, the per-column values and the active features
-        width = max(kn.N_SC, kn.N_CNT + self._g, 32)
-        self._st = np.zeros((kn.N_ST_ROWS, width))
-        sc = self._st[kn.SC]
-        sc[kn.S] = 1.0
-        sc[kn.ALPHA] = self._alpha
-        sc[kn.LAM] = self._lam
-        sc[kn.PER_ACTIVE] = float(self._per_active)
-        sc[kn.RENORM] = RENORM_BELOW
-        sc[kn.FLUSH] = FLUSH_BELOW
-        sc[kn.DIVF] = DIVERGENCE_FACTOR
-        self._it = np.zeros((2, width), dtype=np.int64)
-        self._it[kn.CNT, kn.N_CNT : kn.N_CNT + self._g] = -1
-        self._binary: bool | None = None
-        self._started = False
+        self._n_features = check_count("n_features", n_features)
+        self._alpha = check_alpha(alpha)
+        self._lam = check_unit("lam", lam)
+        self._n_outputs = check_count("n_outputs", n_outputs)
+        self._per_active = check_flag("alpha_per_active", alpha_per_active)
+        group = Group(self._alpha, self._lam, self._per_active, self._n_outputs)
+        self._state = TraceGroups(self._n_features, [group])
+        self._gamma = np.zeros(1)
 
     # -- properties -------------------------------------------------------------------------
     @property
     def n_features(self) -> int:
         """Length of the feature vector."""
-        return self._n
+        return self._n_features
 
     @property
     def n_outputs(self) -> int:
         """Number of weight vectors (cumulants) sharing the trace."""
-        return self._g
+        return self._n_outputs
 
     @property
     def alpha(self) -> float:
@@ -197,75 +134,27 @@ class SharedTraceTD:
     @property
     def started(self) -> bool:
         """Whether a first state has been entered (by :meth:`start` or :meth:`run`)."""
-        return self._started
+        return self._state.started
 
     @property
     def time(self) -> int:
         """Index of the current state in the learner's life (0 after the first start)."""
-        return int(self._it[kn.CNT, kn.TIME])
+        return self._state.time
 
     @property
     def diverged(self) -> np.ndarray:
         """Per output: whether its prediction went non-finite or beyond the bound."""
-        return self._it[kn.CNT, kn.N_CNT : kn.N_CNT + self._g] >= 0
+        return self._state.diverged_at() >= 0
 
     @property
     def diverged_at(self) -> np.ndarray:
         """Per output: the state index at which it diverged, -1 if it has not."""
-        return self._it[kn.CNT, kn.N_CNT : kn.N_CNT + self._g].copy()
+        return self._state.diverged_at()
 
     @property
     def weights(self) -> np.ndarray:
         """Dense float64 copy of theta, shape (n_features, n_outputs); O(n) to build."""
-        return kn._materialise(
-            self._rec,
-            self._hist,
-            self._it[kn.CNT, kn.K],
-            self._st[kn.A, : self._g].copy(),
-            self._st[kn.SC, kn.FLUSH],
-        )
-
-    # -- capacity and input checks ----------------------------------------------------------
-    def _reserve(self, n_epochs: int, max_active: int) -> None:
-        need = int(self._it[kn.CNT, kn.K]) + n_epochs
-        if need > self._hist.shape[0]:
-            grown = np.zeros((max(need, 2 * self._hist.shape[0]), 1 + self._g))
-            grown[: self._hist.shape[0]] = self._hist
-            self._hist = grown
-        width = self._st.shape[1]
-        if max_active > width:
-            size = max(max_active, 2 * width)
-            it = np.zeros((2, size), dtype=np.int64)
-            it[:, :width] = self._it
-            st = np.zeros((kn.N_ST_ROWS, size))
-            st[:, :width] = self._st
-            self._it, self._st = it, st
-
-    def _kind(self, binary: bool) -> None:
-        if self._binary is None:
-            self._binary = binary
-        elif self._binary != binary:
-            kind = "binary (no values)" if self._binary else "real-valued (with values)"
-            raise ValueError(f"values: this learner was fed {kind} features; keep one kind")
-
-    def _features(self, indices: object, values: object) -> tuple[np.ndarray, np.ndarray]:
-        if type(indices) is np.ndarray and indices.dtype is _INT64:
-            idx = indices
-        else:
-            idx = _as_indices(indices)
-        if idx.ndim != 1:
-            raise ValueError(f"indices must be 1-D for one state, got shape {idx.shape}")
-        if values is None:
-            self._kind(True)
-            return idx, _EMPTY
-        self._kind(False)
-        if type(values) is np.ndarray and values.dtype is _FLOAT64 and values.shape == idx.shape:
-            return idx, values
-        return idx, _as_values(values, idx.shape)
-
-    def _raise(self, code: int) -> None:
-        if code != kn.OK:
-            raise ValueError(_ERRORS[code].format(n=self._n))
+        return self._state.weights()
 
     # -- learning ---------------------------------------------------------------------------
     def start(self, indices: IndicesLike, values: object = None) -> np.ndarray:
@@ -278,14 +167,22 @@ class SharedTraceTD:
         Returns:
             The predictions for the state, shape (n_outputs,).
         """
-        idx, val = self._features(indices, values)
-        code = kn._start_checked(self._rec, self._hist, self._st, self._it, idx, val)
-        if code == kn.NEED_ROOM:
-            self._reserve(2, idx.shape[0])
-            code = kn._start_checked(self._rec, self._hist, self._st, self._it, idx, val)
-        self._raise(code)
-        self._started = True
-        return self._st[kn.OUT, : self._g].copy()
+        return self._state.start(*self._state.features(indices, values)).copy()
+
+    def predict(self, indices: IndicesLike, values: object = None) -> np.ndarray:
+        """The predictions for a state under the current weights, learning nothing.
+
+        Equal to what :meth:`step` into that state would see as its old prediction; no
+        state changes (the trace, the weights and the current state stay as they are).
+
+        Args:
+            indices: Active feature indices of the state, 1-D int.
+            values: Their values, or None for binary features.
+
+        Returns:
+            Shape (n_outputs,); NaN for outputs that have diverged.
+        """
+        return self._state.predict(*self._state.features(indices, values))
 
     def step(
         self, cumulants: object, gamma: float, indices: IndicesLike, values: object = None
@@ -302,41 +199,10 @@ class SharedTraceTD:
             The next state's predictions under the updated weights, shape (n_outputs,);
             NaN for outputs that have diverged (see :attr:`diverged`).
         """
-        try:
-            self._st[kn.CUM, : self._g] = cumulants
-        except (TypeError, ValueError):
-            raise ValueError(
-                f"cumulants must be {self._g} real number(s), got {cumulants!r}"
-            ) from None
-        self._learn(gamma, indices, values, float(self._st[kn.CUM, 0]))
-        return self._st[kn.OUT, : self._g].copy()
-
-    def _learn(self, gamma: float, indices: object, values: object, c_0: float) -> float:
-        """:meth:`step` with the cumulants in ``st[CUM]``, or ``c_0`` for a single output.
-
-        Returns the first output's prediction.
-        """
-        if not self._started:
-            raise ValueError("step() before start(): call start(indices) for the first state")
-        if type(gamma) is not float or not 0.0 <= gamma <= 1.0:
-            gamma = _check_unit("gamma", gamma)
-        if (
-            values is None
-            and self._binary
-            and type(indices) is np.ndarray
-            and indices.dtype is _INT64
-            and indices.ndim == 1
-        ):
-            idx, val = indices, _EMPTY
-        else:
-            idx, val = self._features(indices, values)
-        pred = kn._step(self._rec, self._hist, self._st, self._it, idx, val, gamma, c_0)
-        if pred != pred and self._it[kn.CNT, kn.ERR] == kn.NEED_ROOM:
-            self._reserve(2, idx.shape[0])
-            pred = kn._step(self._rec, self._hist, self._st, self._it, idx, val, gamma, c_0)
-        if pred != pred and self._it[kn.CNT, kn.ERR] != kn.OK:
-            self._raise(int(self._it[kn.CNT, kn.ERR]))
-        return pred
+        cums = cumulant_array(cumulants, self._n_outputs)
+        self._gamma[0] = check_unit("gamma", gamma)
+        idx, val = self._state.features(indices, values)
+        return self._state.step(idx, val, cums, self._gamma).copy()
 
     def run(
         self,
@@ -365,88 +231,9 @@ class SharedTraceTD:
             ``(T, n_outputs)`` predictions, ``predictions[t]`` for state ``t`` as
             :meth:`start`/:meth:`step` would return it (NaN once an output has diverged).
         """
-        flat, offsets, shape = _stream_indices(indices)
-        n_steps = offsets.shape[0] - 1
-        if flat.size and (flat.min() < 0 or flat.max() >= self._n):
-            raise ValueError(f"indices must lie in [0, n_features={self._n})")
-        if values is None:
-            self._kind(True)
-            flat_val = _EMPTY
-        else:
-            self._kind(False)
-            flat_val = _as_values(values, shape).reshape(-1)
-            if not np.isfinite(flat_val).all():
-                raise ValueError("values must be finite")
-        try:
-            cs = np.asarray(cumulants, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise ValueError("cumulants must be real numbers") from None
-        if cs.shape == (n_steps,) and self._g == 1:
-            cs = cs[:, None]
-        if cs.shape != (n_steps, self._g):
-            want = f"({n_steps},)" if self._g == 1 else f"({n_steps}, {self._g})"
-            raise ValueError(f"cumulants must have shape {want}, got {cs.shape}")
-        cs = np.ascontiguousarray(cs)
-        if not np.isfinite(cs).all():
-            raise ValueError("cumulants must be finite")
-        gammas = _stream_gamma(gamma, n_steps)
-        out = np.empty((n_steps, self._g))
-        if n_steps == 0:
-            return out
-        self._reserve(2, int(np.diff(offsets).max()))
-        self._started = True
-        done = 0
-        while True:
-            done += kn._run(
-                self._rec, self._hist, self._st, self._it, flat, offsets[done:],
-                flat_val, cs[done:], gammas[done:], out[done:],
-            )  # fmt: skip
-            if done == n_steps:
-                break
-            self._reserve(self._hist.shape[0], 0)  # the epoch history is full: double it
-        return out
-
-
-def _records(n: int, width: int) -> np.ndarray:
-    """Zeroed (n, width) float64 feature records starting on a 64-byte (cache line) boundary.
-
-    Written now rather than lazily zeroed by the OS, so no step pays a page fault.
-    """
-    nbytes = n * width * 8
-    buf = np.empty(nbytes + 64, dtype=np.uint8)
-    buf.fill(0)
-    offset = -buf.ctypes.data % 64
-    return buf[offset : offset + nbytes].view(np.float64).reshape(n, width)
-
-
-def _stream_indices(indices: object) -> tuple[np.ndarray, np.ndarray, tuple[int, ...]]:
-    """Flat int64 indices, int64 offsets and the shape ``values`` must have."""
-    if isinstance(indices, tuple) and len(indices) == 2:
-        flat = _as_indices(indices[0], "indices_flat")
-        offsets = _as_indices(indices[1], "offsets")
-        if flat.ndim != 1 or offsets.ndim != 1 or offsets.size < 1:
-            raise ValueError("ragged indices must be (indices_flat 1-D, offsets 1-D, T + 1)")
-        if offsets[0] != 0 or offsets[-1] != flat.size or (np.diff(offsets) < 0).any():
-            raise ValueError("offsets must start at 0, never decrease and end at len(indices_flat)")
-        return flat, offsets, flat.shape
-    arr = _as_indices(indices)
-    if arr.ndim != 2:
-        raise ValueError(f"indices must be (T, m) or (indices_flat, offsets), got {arr.shape}")
-    n_steps, m = arr.shape
-    offsets = np.arange(n_steps + 1, dtype=np.int64) * m
-    return arr.reshape(-1), offsets, arr.shape
-
-
-def _stream_gamma(gamma: object, n_steps: int) -> np.ndarray:
-    """Gamma as a validated (T,) float64 array."""
-    if np.ndim(gamma) == 0:
-        return np.full(n_steps, _check_unit("gamma", gamma))  # type: ignore[arg-type]
-    g = np.asarray(gamma, dtype=np.float64)
-    if g.shape != (n_steps,):
-        raise ValueError(f"gamma must be a scalar or shape ({n_steps},), got {g.shape}")
-    if not ((g >= 0.0) & (g <= 1.0)).all():
-        raise ValueError("gamma must lie in [0, 1] at every step")
-    return np.ascontiguousarray(g)
+        return self._state.run(
+            indices, cumulants, lambda n_steps: stream_gamma(gamma, n_steps)[:, None], values
+        )
 
 
 class TrueOnlineTD:
@@ -460,9 +247,14 @@ class TrueOnlineTD:
     """
 
     def __init__(
-        self, n_features: int, alpha: float, lam: float, *, alpha_per_active: bool = False
+        self, n_features: int, *, alpha: float, lam: float, alpha_per_active: bool = False
     ) -> None:
-        self._core = SharedTraceTD(n_features, alpha, lam, 1, alpha_per_active=alpha_per_active)
+        self._core = SharedTraceTD(
+            n_features, alpha=alpha, lam=lam, alpha_per_active=alpha_per_active
+        )
+        self._state = self._core._state
+        self._cum = np.zeros(1)
+        self._gamma = np.zeros(1)
 
     n_features = property(lambda self: self._core.n_features, doc="Feature vector length.")
     alpha = property(lambda self: self._core.alpha, doc="Step size as given.")
@@ -493,6 +285,13 @@ class TrueOnlineTD:
         """Enter a first state (clearing the trace) and return its prediction."""
         return float(self._core.start(indices, values)[0])
 
+    def predict(self, indices: IndicesLike, values: object = None) -> float:
+        """The prediction for a state under the current weights, learning nothing.
+
+        See :meth:`SharedTraceTD.predict`.
+        """
+        return float(self._core.predict(indices, values)[0])
+
     def step(
         self, cumulant: float, gamma: float, indices: IndicesLike, values: object = None
     ) -> float:
@@ -508,11 +307,24 @@ class TrueOnlineTD:
             The next state's prediction under the updated weights (NaN once diverged).
         """
         if type(cumulant) is not float:
-            try:
-                cumulant = float(cumulant)
-            except (TypeError, ValueError):
-                raise ValueError(f"cumulant must be a real number, got {cumulant!r}") from None
-        return self._core._learn(gamma, indices, values, cumulant)
+            if isinstance(cumulant, bool) or not isinstance(cumulant, int | float | np.number):
+                raise TypeError(f"cumulant must be a real number, got {type(cumulant).__name__}")
+        self._cum[0] = cumulant
+        if type(gamma) is not float:
+            gamma = check_unit("gamma", gamma)
+        self._gamma[0] = gamma
+        state = self._state
+        if (
+            values is None
+            and state.binary
+            and type(indices) is np.ndarray
+            and indices.dtype is _INT64
+            and indices.ndim == 1
+        ):
+            idx, val = indices, EMPTY
+        else:
+            idx, val = state.features(indices, values)
+        return float(state.step(idx, val, self._cum, self._gamma)[0])
 
     def run(
         self,

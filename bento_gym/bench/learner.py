@@ -25,6 +25,8 @@ import time
 import numba
 import numpy as np
 
+from agents.config import CACHE
+
 from .timing import one_core, sample_ns, summarize_ns
 from .workloads import GAMMA, LAMBDA
 
@@ -37,7 +39,7 @@ TARGET_US = 3.0
 """DESIGN.md: a learner step at 10^6 features with 32 active takes at most 3 us."""
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=CACHE)
 def _dense_step(theta, e, x, x_next, next_idx, next_val, scal, c, gamma):
     """Plain dense true online TD(lambda); ``scal`` = [v_old, gamma_cur, alpha, lam]."""
     for j in range(next_idx.shape[0]):
@@ -95,7 +97,7 @@ def _time_sparse(n: int, m: int, steps: int, chunks: int, seed: int) -> dict[str
 
     rows = 4096
     idx, vals, cum = _stream(n, m, rows, seed)
-    learner = TrueOnlineTD(n, 0.1 / m, LAMBDA)
+    learner = TrueOnlineTD(n, alpha=0.1 / m, lam=LAMBDA)
     learner.run(idx, cum, GAMMA, vals)  # compiles and warms the kernels
     counter = iter(range(10**12))
 
@@ -136,7 +138,7 @@ def _agreement(seed: int) -> float:
     from agents import TrueOnlineTD
 
     idx, _, cum = _stream(1000, 32, 2000, seed)
-    sparse = TrueOnlineTD(1000, 0.1 / 32, LAMBDA).run(idx, cum, GAMMA)
+    sparse = TrueOnlineTD(1000, alpha=0.1 / 32, lam=LAMBDA).run(idx, cum, GAMMA)
     dense = _Dense(1000, 0.1 / 32)
     ones = np.ones(32)
     preds = [dense.step(0.0, idx[0], ones)] + [

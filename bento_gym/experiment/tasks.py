@@ -83,7 +83,10 @@ def _make_coder(spec: RunSpec, low: np.ndarray, high: np.ndarray) -> Any:
 
 def _make_learner(spec: RunSpec, n_features: int) -> TrueOnlineTD:
     return TrueOnlineTD(
-        n_features, spec.gvf.alpha, spec.gvf.lam, alpha_per_active=spec.gvf.alpha_per_active
+        n_features,
+        alpha=spec.gvf.alpha,
+        lam=spec.gvf.lam,
+        alpha_per_active=spec.gvf.alpha_per_active,
     )
 
 

@@ -26,8 +26,8 @@ def dense_stream(n, idx, vals):
 
 def set_renorm(learner, threshold):
     """Make a learner start trace epochs more often (to exercise the epoch bookkeeping)."""
-    core = getattr(learner, "_core", learner)
-    core._st[kn.SC, kn.RENORM] = threshold
+    state = getattr(learner, "_core", learner)._state
+    state.st[:, kn.SCALARS, kn.RENORM] = threshold
 
 
 def step_through(learner, idx, vals, cum, gam):

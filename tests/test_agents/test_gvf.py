@@ -26,12 +26,14 @@ def _until_done(signals):
 def test_gvf_run_equals_its_online_steps_and_the_plain_learner(rng):
     idx, _, _, _ = make_stream(rng, 50, 300, 4)
     sig = _signals(rng, 300)
-    batch = GVF("shoulder_position", 0.9, 0.99, 0.01, 50).run(idx, sig)
-    online = GVF("shoulder_position", 0.9, 0.99, 0.01, 50)
+    batch = GVF("shoulder_position", gamma=0.9, lam=0.99, alpha=0.01, n_features=50).run(idx, sig)
+    online = GVF("shoulder_position", gamma=0.9, lam=0.99, alpha=0.01, n_features=50)
     rows = sig.to_dict("records")
     stepped = [online.start(idx[0])] + [online.step(rows[t], idx[t]) for t in range(1, 300)]
     np.testing.assert_array_equal(batch, stepped)
-    plain = TrueOnlineTD(50, 0.01, 0.99).run(idx, sig["shoulder_position"].to_numpy(), 0.9)
+    plain = TrueOnlineTD(50, alpha=0.01, lam=0.99).run(
+        idx, sig["shoulder_position"].to_numpy(), 0.9
+    )
     np.testing.assert_array_equal(batch, plain)
 
 
@@ -39,7 +41,9 @@ def test_gamma_as_a_function_of_the_signals(rng):
     idx, _, _, _ = make_stream(rng, 20, 200, 3)
     sig = _signals(rng, 200)
     mapping = {k: sig[k].to_numpy() for k in sig.columns}
-    preds = GVF("elbow_load", _until_done, 0.9, 0.05, 20).run(idx, mapping)
+    preds = GVF("elbow_load", gamma=_until_done, lam=0.9, alpha=0.05, n_features=20).run(
+        idx, mapping
+    )
     gam = np.where(sig["done"].to_numpy() > 0, 0.0, 0.9)
     phis = np.array([dense_features(20, r) for r in idx])
     ref, _ = true_online_td(phis, sig["elbow_load"].to_numpy(), gam, np.full(200, 0.05), 0.9)
@@ -50,15 +54,21 @@ def test_horde_shares_traces_and_equals_separate_gvfs(rng):
     idx, vals, _, _ = make_stream(rng, 40, 250, 5, real=True)
     sig = _signals(rng, 250)
     names = ["shoulder_position", "elbow_load"]
-    horde = Horde.for_signals(names, [0.9, 0.5, _until_done], 0.95, 0.02, 40)
+    horde = Horde.for_signals(
+        names, gammas=[0.9, 0.5, _until_done], lam=0.95, alpha=0.02, n_features=40
+    )
     assert horde.n_traces == 3 and len(horde.gvfs) == 6
     out = horde.run(idx, sig, vals)
     assert out.shape == (250, 6)
     for j, gvf in enumerate(horde.gvfs):
-        alone = GVF(gvf.cumulant, gvf.gamma, gvf.lam, gvf.alpha, 40).run(idx, sig, vals)
+        alone = GVF(gvf.cumulant, gamma=gvf.gamma, lam=gvf.lam, alpha=gvf.alpha, n_features=40).run(
+            idx, sig, vals
+        )
         np.testing.assert_array_equal(out[:, j], alone)
         np.testing.assert_array_equal(horde.weights[:, j], _weights_of(gvf, idx, sig, vals))
-    online = Horde.for_signals(names, [0.9, 0.5, _until_done], 0.95, 0.02, 40)
+    online = Horde.for_signals(
+        names, gammas=[0.9, 0.5, _until_done], lam=0.95, alpha=0.02, n_features=40
+    )
     rows = sig.to_dict("records")
     stepped = [online.start(idx[0], vals[0])]
     stepped += [online.step(rows[t], idx[t], vals[t]) for t in range(1, 250)]
@@ -67,7 +77,9 @@ def test_horde_shares_traces_and_equals_separate_gvfs(rng):
 
 
 def _weights_of(gvf, idx, sig, vals):
-    alone = GVF(gvf.cumulant, gvf.gamma, gvf.lam, gvf.alpha, gvf.n_features)
+    alone = GVF(
+        gvf.cumulant, gamma=gvf.gamma, lam=gvf.lam, alpha=gvf.alpha, n_features=gvf.n_features
+    )
     alone.run(idx, sig, vals)
     return alone.weights
 
@@ -76,38 +88,45 @@ def test_horde_over_all_signals_at_several_time_scales(rng):
     signals = [f"s{i}" for i in range(25)]
     sig = pd.DataFrame(rng.normal(size=(120, 25)), columns=signals)
     idx, _, _, _ = make_stream(rng, 300, 120, 8)
-    horde = Horde.for_signals(signals, [0.0, 0.5, 0.9], 0.9, 0.1 / 8, 300)
+    horde = Horde.for_signals(
+        signals, gammas=[0.0, 0.5, 0.9], lam=0.9, alpha=0.1 / 8, n_features=300
+    )
     assert horde.n_traces == 3
     out = horde.run(idx, sig)
     j = horde.names.index("s7@0.9")
-    alone = TrueOnlineTD(300, 0.1 / 8, 0.9).run(idx, sig["s7"].to_numpy(), 0.9)
+    alone = TrueOnlineTD(300, alpha=0.1 / 8, lam=0.9).run(idx, sig["s7"].to_numpy(), 0.9)
     np.testing.assert_array_equal(out[:, j], alone)
 
 
 def test_bad_questions_and_signals_fail_with_their_names(rng):
     with pytest.raises(TypeError, match="cumulant"):
-        GVF(3, 0.9, 0.9, 0.1, 10)
+        GVF(3, gamma=0.9, lam=0.9, alpha=0.1, n_features=10)
     with pytest.raises(ValueError, match="gamma"):
-        GVF("a", 1.5, 0.9, 0.1, 10)
+        GVF("a", gamma=1.5, lam=0.9, alpha=0.1, n_features=10)
     with pytest.raises(ValueError, match="alpha"):
-        GVF("a", 0.9, 0.9, 0.0, 10)
+        GVF("a", gamma=0.9, lam=0.9, alpha=0.0, n_features=10)
     with pytest.raises(ValueError, match="n_features"):
-        GVF("a", 0.9, 0.9, 0.1, 0)
-    gvf = GVF("a", 0.9, 0.9, 0.1, 10)
+        GVF("a", gamma=0.9, lam=0.9, alpha=0.1, n_features=0)
+    gvf = GVF("a", gamma=0.9, lam=0.9, alpha=0.1, n_features=10)
     with pytest.raises(ValueError, match="'a'"):
         gvf.run(np.zeros((3, 1), np.int64), {"b": np.zeros(3)})
     gvf.start([1])
     with pytest.raises(ValueError, match="'a'"):
         gvf.step({"b": 1.0}, [2])
-    bad_gamma = GVF("a", lambda s: 2.0, 0.9, 0.1, 10)
+    bad_gamma = GVF("a", gamma=lambda s: 2.0, lam=0.9, alpha=0.1, n_features=10)
     with pytest.raises(ValueError, match="gamma"):
         bad_gamma.run(np.zeros((3, 1), np.int64), {"a": np.zeros(3)})
     with pytest.raises(ValueError, match="n_features"):
-        Horde([GVF("a", 0.9, 0.9, 0.1, 10), GVF("a", 0.9, 0.9, 0.1, 11)])
+        Horde(
+            [
+                GVF("a", gamma=0.9, lam=0.9, alpha=0.1, n_features=10),
+                GVF("a", gamma=0.9, lam=0.9, alpha=0.1, n_features=11),
+            ]
+        )
     with pytest.raises(ValueError, match="gvfs"):
         Horde([])
 
 
 def test_horde_gvfs_hold_no_weights_of_their_own(rng):
-    horde = Horde.for_signals(["a", "b"], [0.9], 0.9, 0.1, 1000)
+    horde = Horde.for_signals(["a", "b"], gammas=[0.9], lam=0.9, alpha=0.1, n_features=1000)
     assert all(g._learner is None for g in horde.gvfs)

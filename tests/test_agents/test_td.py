@@ -41,7 +41,9 @@ def test_weights_equal_the_online_lambda_return_forward_view(
     )
     # keep alpha * |x|^2 <= alpha (repeats can make |x|^2 = m^2): a stable, comparable run
     alpha = alpha / m
-    learner = TrueOnlineTD(n, alpha * (m if per_active else 1), lam, alpha_per_active=per_active)
+    learner = TrueOnlineTD(
+        n, alpha=alpha * (m if per_active else 1), lam=lam, alpha_per_active=per_active
+    )
     set_renorm(learner, renorm)
     preds, weights = step_through(learner, idx, vals, cum, gam)
     phis = dense_stream(n, idx, vals)
@@ -71,7 +73,7 @@ def test_sparse_learner_matches_dense_on_a_wide_feature_vector(rng, renorm, real
     vals = rng.uniform(0.1, 1, (n_steps, m)) if real else None
     cum = np.sin(np.arange(n_steps) / 17.0) + 0.1 * rng.normal(size=n_steps)
     gam = np.where(rng.random(n_steps) < 0.02, 0.0, 0.9)
-    learner = TrueOnlineTD(n, 0.05 / m, 0.99)
+    learner = TrueOnlineTD(n, alpha=0.05 / m, lam=0.99)
     set_renorm(learner, renorm)
     preds = learner.run(idx, cum, gam, vals)
     used, compact = np.unique(idx, return_inverse=True)
@@ -92,8 +94,8 @@ def test_repeated_index_is_a_feature_value_of_two(rng):
     vals = np.ones(idx.shape)
     vals[:, 0] = 2.0
     vals = vals[:, [0, 2]]
-    binary = TrueOnlineTD(5, 0.05, 0.9).run(idx, cum, gam)
-    real = TrueOnlineTD(5, 0.05, 0.9).run(idx[:, [0, 2]], cum, gam, vals)
+    binary = TrueOnlineTD(5, alpha=0.05, lam=0.9).run(idx, cum, gam)
+    real = TrueOnlineTD(5, alpha=0.05, lam=0.9).run(idx[:, [0, 2]], cum, gam, vals)
     np.testing.assert_allclose(binary, real, rtol=1e-12, atol=1e-12)
     assert dense_features(3, [1, 1])[1] == 2.0
 
@@ -101,11 +103,11 @@ def test_repeated_index_is_a_feature_value_of_two(rng):
 @pytest.mark.parametrize("real", [False, True])
 def test_run_equals_step_by_step_and_chunks(rng, real):
     idx, vals, cum, gam = make_stream(rng, 40, 400, 5, real, "per-step")
-    stepped, weights = step_through(TrueOnlineTD(40, 0.02, 0.95), idx, vals, cum, gam)
-    whole = TrueOnlineTD(40, 0.02, 0.95)
+    stepped, weights = step_through(TrueOnlineTD(40, alpha=0.02, lam=0.95), idx, vals, cum, gam)
+    whole = TrueOnlineTD(40, alpha=0.02, lam=0.95)
     np.testing.assert_array_equal(whole.run(idx, cum, gam, vals), stepped)
     np.testing.assert_array_equal(whole.weights, weights[-1])
-    chunked = TrueOnlineTD(40, 0.02, 0.95)
+    chunked = TrueOnlineTD(40, alpha=0.02, lam=0.95)
     parts = [
         chunked.run(idx[a:b], cum[a:b], gam[a:b], None if vals is None else vals[a:b])
         for a, b in ((0, 1), (1, 150), (150, 400))
@@ -121,9 +123,9 @@ def test_ragged_indices_equal_step_by_step_with_per_active_alpha(rng):
     offsets = np.concatenate([[0], np.cumsum(lengths)])
     flat = rng.integers(0, n, size=offsets[-1])
     cum = rng.normal(size=n_steps)
-    learner = TrueOnlineTD(n, 0.1, 0.9, alpha_per_active=True)
+    learner = TrueOnlineTD(n, alpha=0.1, lam=0.9, alpha_per_active=True)
     preds = learner.run((flat, offsets), cum, 0.8)
-    ref = TrueOnlineTD(n, 0.1, 0.9, alpha_per_active=True)
+    ref = TrueOnlineTD(n, alpha=0.1, lam=0.9, alpha_per_active=True)
     rows = [flat[offsets[t] : offsets[t + 1]] for t in range(n_steps)]
     stepped = [ref.start(rows[0])] + [ref.step(cum[t], 0.8, rows[t]) for t in range(1, n_steps)]
     np.testing.assert_array_equal(preds, stepped)
@@ -138,7 +140,7 @@ def test_ragged_indices_equal_step_by_step_with_per_active_alpha(rng):
 
 def test_start_again_begins_a_new_episode(rng):
     idx, _, cum, gam = make_stream(rng, 8, 40, 2, gamma_kind="per-step")
-    learner = TrueOnlineTD(8, 0.1, 0.9)
+    learner = TrueOnlineTD(8, alpha=0.1, lam=0.9)
     first = learner.run(idx[:20], cum[:20], gam[:20])
     second = [learner.start(idx[20])]
     second += [learner.step(cum[t], gam[t], idx[t]) for t in range(21, 40)]
@@ -154,17 +156,17 @@ def test_start_again_begins_a_new_episode(rng):
 def test_shared_trace_columns_equal_separate_learners(rng):
     idx, vals, _, gam = make_stream(rng, 25, 300, 4, True, "per-step")
     cums = rng.normal(size=(300, 3))
-    shared = SharedTraceTD(25, 0.03, 0.9, 3)
+    shared = SharedTraceTD(25, alpha=0.03, lam=0.9, n_outputs=3)
     out = shared.run(idx, cums, gam, vals)
     for g in range(3):
-        single = TrueOnlineTD(25, 0.03, 0.9)
+        single = TrueOnlineTD(25, alpha=0.03, lam=0.9)
         np.testing.assert_array_equal(single.run(idx, cums[:, g], gam, vals), out[:, g])
         np.testing.assert_array_equal(single.weights, shared.weights[:, g])
 
 
 def test_weights_is_a_copy_and_reading_it_changes_nothing(rng):
     idx, _, cum, gam = make_stream(rng, 10, 300, 3)
-    a, b = TrueOnlineTD(10, 0.05, 0.99), TrueOnlineTD(10, 0.05, 0.99)
+    a, b = TrueOnlineTD(10, alpha=0.05, lam=0.99), TrueOnlineTD(10, alpha=0.05, lam=0.99)
     set_renorm(a, 0.5)
     set_renorm(b, 0.5)
     a.run(idx[:150], cum[:150], gam[:150])
@@ -176,7 +178,7 @@ def test_weights_is_a_copy_and_reading_it_changes_nothing(rng):
 
 
 def test_divergence_is_flagged_not_raised():
-    learner = TrueOnlineTD(4, 50.0, 0.9)
+    learner = TrueOnlineTD(4, alpha=50.0, lam=0.9)
     idx = np.tile(np.array([[0, 1, 2, 3]]), (200, 1))
     preds = learner.run(idx, np.ones(200), 0.9)
     assert learner.diverged
@@ -192,7 +194,7 @@ def test_divergence_of_one_column_leaves_the_others_learning(rng):
     idx, _, _, _ = make_stream(rng, 6, 100, 3)
     # alpha = 20 is unstable: only a column whose cumulant is exactly 0 stays finite (at 0)
     cums = np.column_stack([np.zeros(100), np.ones(100), np.zeros(100)])
-    shared = SharedTraceTD(6, 20.0, 0.9, 3)
+    shared = SharedTraceTD(6, alpha=20.0, lam=0.9, n_outputs=3)
     out = shared.run(idx, cums, 0.9)
     assert shared.diverged.tolist() == [False, True, False]
     assert shared.diverged_at[1] > 0
@@ -217,7 +219,7 @@ def test_bad_parameters_name_the_argument(kwargs, match):
 
 
 def test_bad_inputs_raise_value_errors_naming_them():
-    learner = TrueOnlineTD(10, 0.1, 0.9)
+    learner = TrueOnlineTD(10, alpha=0.1, lam=0.9)
     with pytest.raises(ValueError, match="indices"):
         learner.start([3, 10])
     with pytest.raises(ValueError, match="step"):
@@ -229,15 +231,15 @@ def test_bad_inputs_raise_value_errors_naming_them():
         learner.step(0.0, 1.5, [1])
     with pytest.raises(ValueError, match="cumulant"):
         learner.step(float("nan"), 0.9, [1])
-    with pytest.raises(ValueError, match="cumulant"):
+    with pytest.raises(TypeError, match="cumulant"):
         learner.step("high", 0.9, [1])
     with pytest.raises(ValueError, match="cumulants"):
-        SharedTraceTD(10, 0.1, 0.9, 2).step([1.0, 2.0, 3.0], 0.9, [1])
+        SharedTraceTD(10, alpha=0.1, lam=0.9, n_outputs=2).step([1.0, 2.0, 3.0], 0.9, [1])
     with pytest.raises(TypeError, match="indices"):
         learner.step(0.0, 0.9, [1.5])
     with pytest.raises(ValueError, match="values"):
         learner.step(0.0, 0.9, [1], [0.5])
-    fresh = TrueOnlineTD(10, 0.1, 0.9)
+    fresh = TrueOnlineTD(10, alpha=0.1, lam=0.9)
     with pytest.raises(ValueError, match="indices"):
         fresh.run(np.array([[0, 11]]), [0.0], 0.9)
     with pytest.raises(ValueError, match="gamma"):
@@ -253,17 +255,21 @@ def test_bad_inputs_raise_value_errors_naming_them():
 
 def test_many_active_features_grow_the_buffers(rng):
     idx, vals, cum, gam = make_stream(rng, 9000, 60, 200, True)
-    stepped, _ = step_through(TrueOnlineTD(9000, 0.001, 0.99), idx, vals, cum, gam)
-    np.testing.assert_array_equal(TrueOnlineTD(9000, 0.001, 0.99).run(idx, cum, gam, vals), stepped)
+    stepped, _ = step_through(TrueOnlineTD(9000, alpha=0.001, lam=0.99), idx, vals, cum, gam)
+    np.testing.assert_array_equal(
+        TrueOnlineTD(9000, alpha=0.001, lam=0.99).run(idx, cum, gam, vals), stepped
+    )
 
 
 def test_an_epoch_every_step_grows_the_history_in_run_and_step(rng):
     idx, _, cum, _ = make_stream(rng, 20, 3000, 2)
-    stepped, weights = step_through(TrueOnlineTD(20, 0.1, 0.0), idx, None, cum, np.full(3000, 0.9))
-    learner = TrueOnlineTD(20, 0.1, 0.0)
+    stepped, weights = step_through(
+        TrueOnlineTD(20, alpha=0.1, lam=0.0), idx, None, cum, np.full(3000, 0.9)
+    )
+    learner = TrueOnlineTD(20, alpha=0.1, lam=0.0)
     np.testing.assert_array_equal(learner.run(idx, cum, 0.9), stepped)
     np.testing.assert_array_equal(learner.weights, weights[-1])
-    assert learner._core._hist.shape[0] >= 3000
+    assert learner._core._state.hist.shape[0] >= 3000
 
 
 def test_divergence_is_flagged_at_the_documented_bound(rng):
@@ -272,7 +278,7 @@ def test_divergence_is_flagged_at_the_documented_bound(rng):
     n_steps = 120
     idx, _, cum, gam = make_stream(rng, 5, n_steps, 3)
     cum = 3.0 * cum
-    learner = TrueOnlineTD(5, 1.5, 0.9)  # unstable: alpha |x|^2 >= 1.5
+    learner = TrueOnlineTD(5, alpha=1.5, lam=0.9)  # unstable: alpha |x|^2 >= 1.5
     preds = learner.run(idx, cum, gam)
     with np.errstate(all="ignore"):
         ref, _ = true_online_td(dense_stream(5, idx, None), cum, gam, np.full(n_steps, 1.5), 0.9)
@@ -282,3 +288,48 @@ def test_divergence_is_flagged_at_the_documented_bound(rng):
     assert bad.any() and first > 5 and learner.diverged_at == first
     np.testing.assert_allclose(preds[:first], ref[:first], rtol=1e-9)
     assert np.isnan(preds[first:]).all()
+
+
+def test_parameters_after_the_first_are_keyword_only():
+    from agents import GVF, Horde
+
+    with pytest.raises(TypeError):
+        TrueOnlineTD(10, 0.99, 0.001)  # lam and alpha swapped: refused, not learned
+    with pytest.raises(TypeError):
+        SharedTraceTD(10, 0.1, 0.9)
+    with pytest.raises(TypeError):
+        GVF("a", 0.9, 0.99, 0.01, 10)
+    with pytest.raises(TypeError):
+        Horde.for_signals(["a"], [0.9], 0.9, 0.1, 10)
+    assert TrueOnlineTD(10, lam=0.99, alpha=0.001).alpha == 0.001
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "match"),
+    [
+        ({"n_features": 2.0}, TypeError, "n_features"),
+        ({"alpha": "0.1"}, TypeError, "alpha"),
+        ({"lam": None}, TypeError, "lam"),
+        ({"alpha_per_active": 1}, TypeError, "alpha_per_active"),
+        ({"n_outputs": 0}, ValueError, "n_outputs"),
+    ],
+)
+def test_wrong_types_raise_type_errors_bad_values_value_errors(kwargs, error, match):
+    args = {"alpha": 0.1, "lam": 0.9} | kwargs
+    n = args.pop("n_features", 10)
+    with pytest.raises(error, match=match):
+        SharedTraceTD(n, **args)
+
+
+def test_no_cache_variable_turns_the_kernel_cache_off():
+    import os
+    import subprocess
+    import sys
+
+    code = "from agents.config import CACHE; print(CACHE)"
+    env = dict(os.environ, BENTO_GYM_NO_CACHE="1")
+    env.pop("NUMBA_BOUNDSCHECK", None)
+    off = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    env["BENTO_GYM_NO_CACHE"] = "0"
+    on = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    assert off.stdout.strip() == "False" and on.stdout.strip() == "True"

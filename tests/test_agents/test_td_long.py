@@ -40,7 +40,7 @@ def _tile_stream(rng, n_steps, tilings=32, tiles=10):
 
 
 def _compare(idx, cum, gam, alpha, lam, vals=None):
-    learner = TrueOnlineTD(N, alpha, lam)
+    learner = TrueOnlineTD(N, alpha=alpha, lam=lam)
     preds = learner.run(idx, cum, gam, vals)
     used, compact = np.unique(idx, return_inverse=True)
     rows = _Rows(used.size, compact.reshape(idx.shape), vals)

@@ -79,7 +79,7 @@ def test_run_task_metrics_are_what_they_claim(stream):
     x = stream[list(SENSOR_SUBSETS["8d"])].to_numpy()
     c = stream["shoulder_position"].to_numpy()
     coder = TileCoder(*signal_bounds(SENSOR_SUBSETS["8d"]), tiles=4, tilings=8, memory=1024)
-    learner = TrueOnlineTD(1024, 0.001, 0.99)
+    learner = TrueOnlineTD(1024, alpha=0.001, lam=0.99)
     expected = [learner.start(coder.encode(x[0]))]
     expected += [learner.step(c[t], 0.9, coder.encode(x[t])) for t in range(1, len(x))]
     np.testing.assert_allclose(log["prediction"], expected, rtol=0, atol=1e-12)
