@@ -68,3 +68,18 @@ def test_metric_input_errors_name_the_argument():
         realised_return([0.0, np.nan], 0.9)
     with pytest.raises(ValueError, match="constant"):
         signal_range(np.ones(4))
+
+
+def test_signal_range_ignores_the_incomplete_tail_of_a_realised_return():
+    rng = np.random.default_rng(7)
+    c = rng.normal(size=400)
+    r = realised_return(c, 0.9)
+    assert np.isnan(r[-1]) and np.isfinite(r[0])
+    known = r[~np.isnan(r)]
+    assert signal_range(r) == known.max() - known.min()
+    with pytest.raises(ValueError, match="signal"):
+        signal_range(np.full(5, np.nan))  # nothing finite left
+    with pytest.raises(ValueError, match="signal"):
+        signal_range(np.array([0.0, np.inf, np.nan]))
+    with pytest.raises(TypeError, match="signal"):
+        signal_range(np.array(["a", "b"]))

@@ -333,3 +333,34 @@ def test_no_cache_variable_turns_the_kernel_cache_off():
     env["BENTO_GYM_NO_CACHE"] = "0"
     on = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
     assert off.stdout.strip() == "False" and on.stdout.strip() == "True"
+
+
+@pytest.mark.parametrize("real", [False, True])
+def test_predict_is_the_next_steps_old_prediction_and_changes_nothing(rng, real):
+    idx, vals, cum, gam = make_stream(rng, 12, 300, 3, real, "per-step")
+    row = (lambda t: None) if vals is None else (lambda t: vals[t])
+    probe = TrueOnlineTD(12, alpha=0.05, lam=0.95)
+    plain = TrueOnlineTD(12, alpha=0.05, lam=0.95)
+    set_renorm(probe, 0.5)  # frequent epochs: predict must catch rows up without writing
+    set_renorm(plain, 0.5)
+    assert probe.start(idx[0], row(0)) == plain.start(idx[0], row(0))
+    for t in range(1, 300):
+        got = probe.step(cum[t], gam[t], idx[t], row(t))
+        assert got == plain.step(cum[t], gam[t], idx[t], row(t))
+        # the current state's prediction is the old prediction the next step uses
+        assert probe.predict(idx[t], row(t)) == got
+        other = idx[(7 * t) % 300]
+        other_val = row((7 * t) % 300)
+        phi = dense_features(12, other, other_val)
+        np.testing.assert_allclose(probe.predict(other, other_val), probe.weights @ phi,
+                                   rtol=1e-12, atol=1e-12)  # fmt: skip
+    np.testing.assert_array_equal(probe.weights, plain.weights)
+    assert probe.time == plain.time
+
+
+def test_predict_checks_its_input_and_is_nan_once_diverged():
+    learner = TrueOnlineTD(4, alpha=50.0, lam=0.9)
+    with pytest.raises(ValueError, match="indices"):
+        learner.predict([4])
+    learner.run(np.tile(np.array([[0, 1, 2, 3]]), (200, 1)), np.ones(200), 0.9)
+    assert learner.diverged and np.isnan(learner.predict([0]))
