@@ -3,8 +3,8 @@
 import numpy as np
 import pandas as pd
 import pytest
-from references.agents_streams import make_stream
-from references.td import dense_features, true_online_td
+from references.agents_streams import dense_stream, make_stream
+from references.td import dense_features, online_lambda_return, true_online_td
 
 from agents import GVF, Horde, TrueOnlineTD
 
@@ -130,3 +130,99 @@ def test_bad_questions_and_signals_fail_with_their_names(rng):
 def test_horde_gvfs_hold_no_weights_of_their_own(rng):
     horde = Horde.for_signals(["a", "b"], gammas=[0.9], lam=0.9, alpha=0.1, n_features=1000)
     assert all(g._learner is None for g in horde.gvfs)
+
+
+def _two_group_horde(n):
+    """GVFs on "a" at gamma 0.9 (one trace group), then "b" at 0.5 (a later group)."""
+    return Horde(
+        [
+            GVF("a", gamma=0.9, lam=0.9, alpha=0.1, n_features=n),
+            GVF("b", gamma=0.5, lam=0.9, alpha=0.1, n_features=n),
+        ]
+    )
+
+
+def test_horde_step_is_atomic_a_later_group_rejecting_changes_no_group(rng):
+    idx, _, _, _ = make_stream(rng, 10, 40, 3)
+    horde, clean = _two_group_horde(10), _two_group_horde(10)
+    assert horde.n_traces == 2
+    horde.start(idx[0])
+    clean.start(idx[0])
+    for t in range(1, 20):
+        signals = {"a": float(t % 3), "b": 1.0}
+        horde.step(signals, idx[t])
+        clean.step(signals, idx[t])
+    before = horde.weights
+    with pytest.raises(ValueError, match="cumulant"):
+        horde.step({"a": 1.0, "b": float("nan")}, idx[20])
+    with pytest.raises(ValueError, match="'b'"):
+        horde.step({"a": 1.0}, idx[20])
+    with pytest.raises(ValueError, match="indices"):
+        horde.step({"a": 1.0, "b": 1.0}, [0, 10])
+    np.testing.assert_array_equal(horde.weights, before)
+    for t in range(20, 40):
+        signals = {"a": 0.5, "b": float(t % 2)}
+        np.testing.assert_array_equal(horde.step(signals, idx[t]), clean.step(signals, idx[t]))
+    np.testing.assert_array_equal(horde.weights, clean.weights)
+
+
+def _nexting_horde(n, per_active, signals):
+    gammas = [0.0, 0.5, 0.9, 0.97]
+    gvfs = [
+        GVF(s, gamma=g, lam=0.9, alpha=0.2, n_features=n, alpha_per_active=per_active)
+        for g in gammas
+        for s in signals
+    ]
+    # a fifth group differing only in alpha
+    gvfs += [GVF(s, gamma=0.9, lam=0.9, alpha=0.05, n_features=n) for s in signals[:2]]
+    return Horde(gvfs[::-1])  # groups interleaved with the caller's order reversed
+
+
+@pytest.mark.parametrize("real", [False, True])
+@pytest.mark.parametrize("per_active", [False, True])
+def test_every_horde_gvf_equals_an_independent_learner(rng, real, per_active):
+    n, n_steps, m = 60, 400, 6
+    signals = ["s0", "s1", "s2"]
+    idx, vals, _, _ = make_stream(rng, n, n_steps, m, real)
+    sig = pd.DataFrame(rng.normal(size=(n_steps, 3)), columns=signals)
+    horde = _nexting_horde(n, per_active, signals)
+    assert horde.n_traces == 5
+    rows = sig.to_dict("records")
+    row = (lambda t: None) if vals is None else (lambda t: vals[t])
+    stepped = [horde.start(idx[0], row(0))]
+    for t in range(1, n_steps):
+        pred = horde.step(rows[t], idx[t], row(t))
+        np.testing.assert_array_equal(horde.predict(idx[t], row(t)), pred)
+        stepped.append(pred)
+    stepped = np.array(stepped)
+    whole = _nexting_horde(n, per_active, signals)
+    np.testing.assert_array_equal(whole.run(idx, sig, vals), stepped)
+    weights = horde.weights
+    np.testing.assert_array_equal(whole.weights, weights)
+    for j, gvf in enumerate(horde.gvfs):
+        alone = TrueOnlineTD(n, alpha=gvf.alpha, lam=gvf.lam, alpha_per_active=per_active)
+        if gvf.alpha != 0.2:
+            alone = TrueOnlineTD(n, alpha=gvf.alpha, lam=gvf.lam)
+        preds = alone.run(idx, sig[gvf.cumulant].to_numpy(), gvf.gamma, vals)
+        np.testing.assert_allclose(stepped[:, j], preds, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(weights[:, j], alone.weights, rtol=1e-12, atol=1e-12)
+
+
+def test_horde_equals_the_forward_view(rng):
+    n, n_steps, m = 7, 18, 3
+    idx, vals, _, _ = make_stream(rng, n, n_steps, m, real=True)
+    sig = pd.DataFrame(rng.normal(size=(n_steps, 2)), columns=["a", "b"])
+    horde = Horde.for_signals(["a", "b"], gammas=[0.6, 0.9], lam=0.8, alpha=0.1, n_features=n)
+    row = sig.to_dict("records")
+    horde.start(idx[0], vals[0])
+    thetas = [horde.weights]
+    for t in range(1, n_steps):
+        horde.step(row[t], idx[t], vals[t])
+        thetas.append(horde.weights)
+    thetas = np.array(thetas)
+    phis = dense_stream(n, idx, vals)
+    for j, gvf in enumerate(horde.gvfs):
+        gam = np.full(n_steps, gvf.gamma)
+        forward = online_lambda_return(phis, sig[gvf.cumulant].to_numpy(), gam,
+                                       np.full(n_steps, 0.1), 0.8)  # fmt: skip
+        np.testing.assert_allclose(thetas[:, :, j], forward, rtol=1e-9, atol=1e-9)
