@@ -22,7 +22,7 @@ from bento_gym.files import atomic_path
 
 __all__ = ["SECTIONS", "configure", "main"]
 
-SECTIONS = ("table1", "latency", "coders", "learner", "simulation", "scaling")
+SECTIONS = ("table1", "latency", "coders", "learner", "simulation", "scaling", "horde")
 
 
 def _sections(text: str) -> list[str]:
