@@ -62,8 +62,8 @@ IT_ROWS = ("counters", "cur_idx")
 COUNTERS, CUR_IDX = range(len(IT_ROWS))
 N_IT_ROWS = len(IT_ROWS)
 
-COUNTER_COLUMNS = ("epoch", "started", "time", "n_cur", "binary")
-EPOCH, STARTED, TIME, N_CUR, BINARY = range(len(COUNTER_COLUMNS))
+COUNTER_COLUMNS = ("epoch", "started", "time", "n_cur", "binary", "error")
+EPOCH, STARTED, TIME, N_CUR, BINARY, ERROR = range(len(COUNTER_COLUMNS))
 DIVERGED_AT = len(COUNTER_COLUMNS)
 """``it[g, COUNTERS, DIVERGED_AT + j]``: when column ``j`` diverged (-1 while finite)."""
 
@@ -75,8 +75,8 @@ LAYOUT_COLUMNS = ("rec_base", "hist_base", "n_cols", "out_base")
 REC_BASE, HIST_BASE, N_COLS, OUT_BASE = range(len(LAYOUT_COLUMNS))
 N_LAYOUT = len(LAYOUT_COLUMNS)
 
-ERRORS = ("ok", "bad_index", "bad_value", "bad_cumulant", "bad_gamma", "need_room")
-OK, BAD_INDEX, BAD_VALUE, BAD_CUMULANT, BAD_GAMMA, NEED_ROOM = range(len(ERRORS))
+ERRORS = ("ok", "bad_index", "bad_value", "bad_cumulant", "bad_gamma", "not_started", "need_room")
+OK, BAD_INDEX, BAD_VALUE, BAD_CUMULANT, BAD_GAMMA, NOT_STARTED, NEED_ROOM = range(len(ERRORS))
 
 _JIT = {"cache": CACHE, "error_model": "numpy"}
 
@@ -150,6 +150,14 @@ def _catch_up(rec, hist, rows, k_now, base, hbase, n_col, flush):
 def _dot(rec, base, acc, idx, val, total):
     """``total[g]`` = column ``g`` of the group's theta dotted with the (synced) features."""
     n_col = total.shape[0]
+    if n_col == 1:  # one column (a single learner): the sum stays in a register
+        t = 0.0
+        a_0 = acc[0]
+        for j in range(idx.shape[0]):
+            i = idx[j]
+            t += (rec[i, base + THETA] + rec[i, base + TRACE] * a_0) * _val(val, j)
+        total[0] = t
+        return
     for g in range(n_col):
         total[g] = 0.0
     for j in range(idx.shape[0]):
@@ -267,13 +275,21 @@ def _advance(rec, hist, st, it, base, hbase, n_col, idx, val, gamma):
     # e <- e + alpha (1 - gamma lam e.x) x, keeping theta unchanged (theta_tilde -= d A),
     # fused with the x part of the theta update
     a = alpha * (1.0 - gl * ex) / s
-    for j in range(n_cur):
-        i = cidx[j]
-        x = _val(cval, j)
-        rec[i, base + TRACE] += a * x
-        theta = rec[i, base + THETA : base + THETA + n_col]
-        for g in range(n_col):
-            theta[g] -= (a * acc[g] + xc[g]) * x
+    if n_col == 1:  # one column: its two coefficients kept in registers
+        coef = a * acc[0] + xc[0]
+        for j in range(n_cur):
+            i = cidx[j]
+            x = _val(cval, j)
+            rec[i, base + TRACE] += a * x
+            rec[i, base + THETA] -= coef * x
+    else:
+        for j in range(n_cur):
+            i = cidx[j]
+            x = _val(cval, j)
+            rec[i, base + TRACE] += a * x
+            theta = rec[i, base + THETA : base + THETA + n_col]
+            for g in range(n_col):
+                theta[g] -= (a * acc[g] + xc[g]) * x
     for g in range(n_col):
         if it[COUNTERS, DIVERGED_AT + g] < 0:
             acc[g] += st[PRED, g]
@@ -317,6 +333,8 @@ def _step_all(rec, hist, st, it, layout, cols, idx, val, cums, gammas, out):
     Returns the error code (OK, or the first failing check, changing nothing) and, on
     success, writes the predictions to ``out`` in the caller's order.
     """
+    if it[0, COUNTERS, STARTED] == 0:
+        return NOT_STARTED
     if _no_room(hist, it, idx.shape[0]):
         return NEED_ROOM
     code = _check_features(idx, val, rec.shape[0])
@@ -338,6 +356,34 @@ def _step_all(rec, hist, st, it, layout, cols, idx, val, cums, gammas, out):
                  idx, val, gammas[grp])  # fmt: skip
     _scatter(st, layout, cols, out)
     return OK
+
+
+@numba.njit(**_JIT)
+def _step_one(rec, hist, st, it, idx, val, c, gamma):
+    """:func:`_step_all` for one group of one column, with a scalar cumulant and gamma.
+
+    Fewer arguments make the call from Python cheaper (the online learner's hot path).
+    Returns the prediction; NaN also on failure, with the reason in
+    ``it[0, COUNTERS, ERROR]`` (changing nothing).
+    """
+    counters = it[0, COUNTERS]
+    code = OK
+    if counters[STARTED] == 0:
+        code = NOT_STARTED
+    elif _no_room(hist, it, idx.shape[0]):
+        code = NEED_ROOM
+    else:
+        code = _check_features(idx, val, rec.shape[0])
+    if code == OK and not np.isfinite(c):
+        code = BAD_CUMULANT
+    if code == OK and not 0.0 <= gamma <= 1.0:
+        code = BAD_GAMMA
+    counters[ERROR] = code
+    if code != OK:
+        return np.nan
+    st[0, CUMULANT, 0] = c
+    _advance(rec, hist, st[0], it[0], 0, 0, 1, idx, val, gamma)
+    return st[0, OUT, 0]
 
 
 @numba.njit(**_JIT)

@@ -27,6 +27,7 @@ _MESSAGES = {
     kn.BAD_VALUE: "values must be finite",
     kn.BAD_CUMULANT: "cumulant must be finite (every cumulant of the step)",
     kn.BAD_GAMMA: "gamma must lie in [0, 1]",
+    kn.NOT_STARTED: "step() before start(): call start(indices) for the first state",
 }
 
 
@@ -163,8 +164,6 @@ class TraceGroups:
         self, idx: np.ndarray, val: np.ndarray, cums: np.ndarray, gammas: np.ndarray
     ) -> np.ndarray:
         """One atomic transition of every group; the predictions (a view, overwritten later)."""
-        if not self.started:
-            raise ValueError("step() before start(): call start(indices) for the first state")
         code = kn._step_all(
             self.rec, self.hist, self.st, self.it, self.layout, self.cols, idx, val, cums,
             gammas, self.out,
@@ -177,6 +176,21 @@ class TraceGroups:
             )  # fmt: skip
         self.raise_for(code)
         return self.out
+
+    def retry_one(self, idx: np.ndarray, val: np.ndarray, c: float, gamma: float) -> float:
+        """After :func:`agents._kernels._step_one` returned NaN: grow and retry, or raise.
+
+        NaN with no error is a diverged learner's prediction, returned as it is.
+        """
+        code = self.it[0, kn.COUNTERS, kn.ERROR]
+        if code == kn.NEED_ROOM:
+            self.reserve(2, idx.shape[0])
+            pred = kn._step_one(self.rec, self.hist, self.st, self.it, idx, val, c, gamma)
+            code = self.it[0, kn.COUNTERS, kn.ERROR]
+        else:
+            pred = np.nan
+        self.raise_for(int(code))
+        return pred
 
     def predict(self, idx: np.ndarray, val: np.ndarray) -> np.ndarray:
         """Every output's prediction for a state, changing nothing (a new array)."""

@@ -16,8 +16,10 @@ __all__ = [
     "as_values",
     "check_alpha",
     "check_count",
+    "check_flag",
     "check_gamma_like",
     "check_name",
+    "check_real",
     "check_unit",
     "series",
     "stream_gamma",
@@ -38,6 +40,13 @@ def check_count(name: str, x: object) -> int:
     if x < 1:
         raise ValueError(f"{name} must be >= 1, got {x}")
     return int(x)
+
+
+def check_real(name: str, x: object) -> float:
+    """``x`` as a float (TypeError if not a real number; NaN is left to the kernels)."""
+    if not _is_real(x):
+        raise TypeError(f"{name} must be a real number, got {type(x).__name__}")
+    return float(x)  # type: ignore[arg-type]
 
 
 def check_unit(name: str, x: object) -> float:

@@ -64,13 +64,24 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from agents._kernels import _step_one
 from agents._state import EMPTY, Group, TraceGroups, cumulant_array
-from agents._validation import check_alpha, check_count, check_flag, check_unit, stream_gamma
+from agents._validation import (
+    check_alpha,
+    check_count,
+    check_flag,
+    check_real,
+    check_unit,
+    stream_gamma,
+)
 
 __all__ = ["IndicesLike", "SharedTraceTD", "TrueOnlineTD"]
 
 IndicesLike = np.ndarray | Sequence[int] | tuple[np.ndarray, np.ndarray]
 _INT64 = np.dtype(np.int64)
+_FLOAT64 = np.dtype(np.float64)
+_NP_FLOAT = np.float64
+_EMPTY = EMPTY
 
 
 class SharedTraceTD:
@@ -253,8 +264,6 @@ class TrueOnlineTD:
             n_features, alpha=alpha, lam=lam, alpha_per_active=alpha_per_active
         )
         self._state = self._core._state
-        self._cum = np.zeros(1)
-        self._gamma = np.zeros(1)
 
     n_features = property(lambda self: self._core.n_features, doc="Feature vector length.")
     alpha = property(lambda self: self._core.alpha, doc="Step size as given.")
@@ -306,25 +315,33 @@ class TrueOnlineTD:
         Returns:
             The next state's prediction under the updated weights (NaN once diverged).
         """
-        if type(cumulant) is not float:
-            if isinstance(cumulant, bool) or not isinstance(cumulant, int | float | np.number):
-                raise TypeError(f"cumulant must be a real number, got {type(cumulant).__name__}")
-        self._cum[0] = cumulant
+        state = self._state
+        if type(cumulant) is not float and type(cumulant) is not _NP_FLOAT:
+            cumulant = check_real("cumulant", cumulant)
         if type(gamma) is not float:
             gamma = check_unit("gamma", gamma)
-        self._gamma[0] = gamma
-        state = self._state
+        # the fast path: a 1-D int64 array, binary or with float64 values of its shape
         if (
-            values is None
-            and state.binary
-            and type(indices) is np.ndarray
+            type(indices) is np.ndarray
             and indices.dtype is _INT64
             and indices.ndim == 1
+            and (
+                (values is None and state.binary)
+                or (
+                    type(values) is np.ndarray
+                    and values.dtype is _FLOAT64
+                    and values.shape == indices.shape
+                    and state.binary is False
+                )
+            )
         ):
-            idx, val = indices, EMPTY
+            idx, val = indices, _EMPTY if values is None else values
         else:
             idx, val = state.features(indices, values)
-        return float(state.step(idx, val, self._cum, self._gamma)[0])
+        pred = _step_one(state.rec, state.hist, state.st, state.it, idx, val, cumulant, gamma)
+        if pred != pred:  # diverged, or refused: the state says which
+            return state.retry_one(idx, val, cumulant, gamma)
+        return pred
 
     def run(
         self,
