@@ -1,8 +1,9 @@
 """The ``bento-gym`` command line: one subcommand per module in :mod:`bento_gym.commands`.
 
-Each subcommand module defines ``HELP`` (one line), ``configure(parser)`` adding its
-arguments, and ``main(args) -> int``. A ``ValueError`` or ``FileNotFoundError``
-raised by a subcommand is bad input: it is printed as one line, with exit code 2.
+Each subcommand module defines ``configure(parser)`` adding its arguments (each with a help
+text) and ``main(args) -> int``; its one-line help is in :data:`SUBCOMMANDS`. A ``ValueError``
+or ``FileNotFoundError`` raised by a subcommand is bad input: it is printed as one line, with
+exit code 2.
 """
 
 from __future__ import annotations
@@ -10,6 +11,8 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+
+from bento_gym.provenance import version_of
 
 __all__ = ["main"]
 
@@ -27,6 +30,12 @@ def _build_parser() -> argparse.ArgumentParser:
         prog="bento-gym",
         description="Bento Arm sensor streams, sparse coders and GVF learners: "
         "reproduce Travnik & Pilarski (ICORR 2017) and go past it.",
+    )
+    parser.add_argument(
+        "--version",
+        action="version",
+        version=f"%(prog)s {version_of('bento-gym') or 'unknown (not installed)'}",
+        help="print the installed version of bento-gym and exit",
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for name, help_text in SUBCOMMANDS.items():

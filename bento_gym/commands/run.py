@@ -20,7 +20,12 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--jobs", type=int, default=None, help="local worker processes (default: all cores)"
     )
-    parser.add_argument("--backend", choices=("local", "dask"), default="local")
+    parser.add_argument(
+        "--backend",
+        choices=("local", "dask"),
+        default="local",
+        help="where the runs execute: local processes (default) or a Dask cluster (--scheduler)",
+    )
     parser.add_argument("--scheduler", default=None, help="Dask scheduler, tcp://HOST:PORT")
     parser.add_argument(
         "--streams-dir", default=None, help="cache of simulated streams (default: OUT/streams)"
