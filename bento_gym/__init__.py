@@ -1,7 +1,9 @@
 """bento_gym: a MuJoCo-simulated Bento Arm doing the sorting trials of Travnik & Pilarski (2017).
 
 Importing the package registers the Gymnasium environments ``BentoArm/Sorting-v0`` and
-``BentoArm/Replay-v0`` (string entry points: nothing is compiled at import).
+``BentoArm/Replay-v0`` (string entry points: nothing is compiled at import). On a Linux machine
+without a display (neither ``DISPLAY`` nor ``WAYLAND_DISPLAY`` set) it also sets
+``MUJOCO_GL=egl`` unless ``MUJOCO_GL`` is already set, so rendering works headless.
 """
 
 from __future__ import annotations
@@ -10,8 +12,13 @@ from typing import Any
 
 from gymnasium.envs.registration import register, registry
 
+from bento_gym.display import use_egl_if_headless
 from bento_gym.operator import SortingOperator
 from bento_gym.signals import SENSOR_SUBSETS, SIGNALS
+
+# Before MuJoCo's GL modules are imported (none of the imports above loads them): they read the
+# backend once, when first imported.
+use_egl_if_headless()
 
 __all__ = ["SENSOR_SUBSETS", "SIGNALS", "SortingOperator", "read_stream", "record_stream"]
 

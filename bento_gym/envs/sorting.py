@@ -20,6 +20,7 @@ from gymnasium.envs.mujoco.mujoco_env import MujocoEnv
 from gymnasium.utils import EzPickle
 
 from bento_gym.arm import BIN_SHOULDER, FRAME_SKIP, HOME, MODEL_PATH, OBJECTS, SERVOS
+from bento_gym.display import has_display
 from bento_gym.sensors import ServoSensors
 from bento_gym.signals import JOINTS, SIGNALS, resolve_sensors, signal_bounds
 
@@ -94,7 +95,9 @@ class SortingEnv(MujocoEnv, EzPickle):
         noise: Scale of the sensor noise (0: noiseless but quantised readings).
         ambient_temperature: Ambient and initial servo temperature, deg C.
         trial_timeout: A trial that has not ended after this many seconds is ended (a failure).
-        render_mode: ``None``, ``"rgb_array"``, ``"depth_array"`` or ``"human"``.
+        render_mode: ``None``, ``"rgb_array"``, ``"depth_array"`` or ``"human"`` (a window:
+            needs a display; without one ``"human"`` raises ``RuntimeError`` and is left out of
+            the instance's ``metadata["render_modes"]``).
         width: Render width, pixels.
         height: Render height, pixels.
     """
@@ -121,6 +124,11 @@ class SortingEnv(MujocoEnv, EzPickle):
             raise ValueError(f"n_trials must be >= 1, got {n_trials}")
         if not trial_timeout > 0:
             raise ValueError(f"trial_timeout must be > 0 s, got {trial_timeout}")
+        if render_mode == "human" and not has_display():
+            raise RuntimeError(
+                "render_mode='human' needs a display (DISPLAY and WAYLAND_DISPLAY are unset): "
+                "use render_mode='rgb_array' and save the frames, or `bento-gym render`"
+            )
         EzPickle.__init__(
             self, sensors, n_trials, noise, ambient_temperature, trial_timeout, render_mode,
             width, height,
@@ -139,6 +147,9 @@ class SortingEnv(MujocoEnv, EzPickle):
             height=height,
             default_camera_config=_DEFAULT_CAMERA,
         )
+        if not has_display():  # what this instance can render (check_env tries each mode)
+            modes = [mode for mode in self.metadata["render_modes"] if mode != "human"]
+            self.metadata = {**self.metadata, "render_modes": modes}
         self._select = np.array([SIGNALS.index(s) for s in self.sensors])
         self._obs_low, self._obs_high = low, high
         m = self.model
