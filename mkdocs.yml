@@ -47,7 +47,7 @@ plugins:
           paths: [.]
           options:
             extensions:
-              - docs/_ext/sphinx_roles.py:SphinxRoles
+              - docs/_ext/rst_to_markdown.py:RstToMarkdown
             docstring_style: google
             filters: public
             members_order: source

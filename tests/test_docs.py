@@ -4,6 +4,7 @@ The build itself (``mkdocs build --strict``: the API reference from the docstrin
 errors) is run by ``.ci/run`` after the tests, not here.
 """
 
+import importlib.util
 import re
 from pathlib import Path
 
@@ -55,3 +56,49 @@ def test_readme_points_at_the_docs_not_at_design_notes():
     readme = (ROOT / "README.md").read_text()
     assert "DESIGN.md" not in readme and "../shared" not in readme
     assert "docs/index.md" in readme
+
+
+def _extension():
+    spec = importlib.util.spec_from_file_location(
+        "rst_to_markdown", DOCS / "_ext" / "rst_to_markdown.py"
+    )
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_roles_become_optional_autorefs():
+    pytest.importorskip("griffe")
+    rewrite = _extension().rewrite
+    out = rewrite(":func:`load_config` and :data:`~bento_gym.signals.SIGNALS`", "bento_gym.x")
+    assert out == (
+        '<autoref identifier="bento_gym.x.load_config" optional><code>load_config</code></autoref>'
+        ' and <autoref identifier="bento_gym.signals.SIGNALS" optional><code>SIGNALS</code>'
+        "</autoref>"
+    )
+    assert 'identifier="bento_gym.bench.workloads"' in rewrite(
+        ":mod:`.workloads`", "bento_gym.bench.t"
+    )
+
+
+def test_simple_tables_become_markdown_tables():
+    pytest.importorskip("griffe")
+    text = "\n".join(
+        [
+            "Intro.",
+            "",
+            "====  =========",
+            "key   meaning",
+            "====  =========",
+            "a     first",
+            "      continued",
+            "b     x | y",
+            "====  =========",
+            "After.",
+        ]
+    )
+    lines = _extension().tables(text).split("\n")
+    assert lines[:2] == ["Intro.", ""]
+    table = [line for line in lines if line.startswith("|")]
+    assert table == ["| key | meaning |", "|---|---|", "| a | first continued |", "| b | x \\| y |"]
+    assert lines[-1] == "After."
