@@ -23,6 +23,13 @@ __all__ = [
 ]
 
 _F64 = np.dtype(np.float64)
+_F64_MAX = float(np.finfo(np.float64).max)
+_F64_TINY = float(np.finfo(np.float64).tiny)
+
+
+def _normal(a: np.ndarray) -> np.ndarray:
+    """Whether each entry of the positive float64 ``a`` is finite and normal (not subnormal)."""
+    return np.isfinite(a) & (a >= _F64_TINY)
 
 
 def check_int(name: str, value: object, minimum: int = 1) -> int:
@@ -38,7 +45,10 @@ def check_bounds(low: object, high: object) -> tuple[np.ndarray, np.ndarray]:
     """Validate box bounds and return them as 1-D float64 arrays.
 
     Raises:
-        ValueError: if the shapes differ, a bound is not finite, or ``low >= high`` anywhere.
+        ValueError: if the shapes differ, a bound is not finite, ``low >= high`` anywhere, or
+            a width ``high - low`` or its inverse is not a finite normal float (the coders
+            scale by ``1 / (high - low)``; an overflowing or subnormal width would give
+            out-of-range indices).
     """
     lo = np.array(low, dtype=np.float64, ndmin=1)
     hi = np.array(high, dtype=np.float64, ndmin=1)
@@ -51,6 +61,16 @@ def check_bounds(low: object, high: object) -> tuple[np.ndarray, np.ndarray]:
         raise ValueError(f"low and high must be finite, got low={lo}, high={hi}")
     if not (lo < hi).all():
         raise ValueError(f"low must be < high in every dimension, got low={lo}, high={hi}")
+    with np.errstate(over="ignore", divide="ignore"):
+        width = hi - lo
+        inverse = 1.0 / width
+    bad = ~(_normal(width) & _normal(inverse))
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise ValueError(
+            f"high - low must be a finite normal float with a finite normal inverse (between "
+            f"{1.0 / _F64_MAX:.3g} and {_F64_MAX:.3g}), got {width[i]:.3g} in dimension {i}"
+        )
     lo.flags.writeable = False
     hi.flags.writeable = False
     return lo, hi
