@@ -4,8 +4,20 @@
 the clipped observation is quantised to ``q_i = floor((x_i - low_i) * tiles_i * tilings /
 (high_i - low_i))`` in ``[0, tiles_i * tilings]``; tiling ``t`` puts it in tile
 ``(q_i + o_ti) // tilings`` with offset ``o_ti = (t * disp_i) % tilings`` and displacement
-``disp_i = 2 i + 1`` (``offsets="asymmetric"``, tiles3's 1, 3, 5, ...) or ``disp_i = 1``
-(``offsets="uniform"``, every tiling shifted along the diagonal). These tiles partition the
+
+- ``offsets="asymmetric"``: ``disp_i = 2 i + 1`` (tiles3's 1, 3, 5, ...);
+- ``offsets="uniform"``: ``disp_i = 1`` (every tiling shifted along the diagonal);
+- ``offsets="knight"``: ``disp_i = i + 1`` (1, 2, 3, ...). In two dimensions this is exactly
+  the knight's move (1, 2) of Miller & Glanz's CMAC that the paper's footnote 2 cites: tiling
+  ``t`` is shifted ``t`` knight's moves, one quantum along the first dimension and two along
+  the second. The footnote does not say how the move extends to more dimensions; consecutive
+  integers keep the 2-D move as the first two components and give every dimension its own
+  displacement (while ``d <= tilings``), so no two dimensions are shifted in lock-step along
+  their diagonal as with uniform offsets. An even ``disp_i`` reaches only
+  ``tilings / gcd(disp_i, tilings)`` distinct offsets along dimension ``i`` (half of them for
+  the knight's second dimension with an even number of tilings), as the chess move does.
+
+These tiles partition the
 space exactly as tiles3's ``tiles(...)`` on the floats ``(x - low) / (high - low) * tiles``,
 and ``tileswrap`` when a dimension wraps (tile ``tiles_i`` is then tile 0).
 
@@ -37,7 +49,11 @@ from .config import TABLE_LOAD
 __all__ = ["IHT", "TileCoder", "tiles", "tileswrap"]
 
 _MODES = {"table": MODE_TABLE, "modular": MODE_MODULAR}
-_DISPLACEMENTS = ("asymmetric", "uniform")
+_DISPLACEMENTS = {
+    "asymmetric": lambda i: 2 * i + 1,
+    "uniform": lambda i: np.ones_like(i),
+    "knight": lambda i: i + 1,
+}
 _MAX_DENSE = 2**62
 _F64 = np.dtype(np.float64)
 
@@ -85,7 +101,9 @@ class TileCoder:
             memory: Hashing memory size, or None for one feature per tile.
             hashing: ``"table"`` (collision-free until full) or ``"modular"``.
             wrap: Whether each dimension wraps around (a bool or one per dimension).
-            offsets: ``"asymmetric"`` (displacement 1, 3, 5, ...) or ``"uniform"``.
+            offsets: Displacement of the tilings: ``"asymmetric"`` (1, 3, 5, ...),
+                ``"uniform"`` (1, 1, 1, ...) or ``"knight"`` (1, 2, 3, ...; the module
+                docstring gives the rule and why).
         """
         self.low, self.high = check_bounds(low, high)
         d = self.low.size
@@ -97,7 +115,7 @@ class TileCoder:
         if self.wrap.shape != (d,):
             raise ValueError(f"wrap must be a bool or {d} bools (one per dimension)")
         if offsets not in _DISPLACEMENTS:
-            raise ValueError(f"offsets must be one of {_DISPLACEMENTS}, got {offsets!r}")
+            raise ValueError(f"offsets must be one of {tuple(_DISPLACEMENTS)}, got {offsets!r}")
         if hashing not in _MODES:
             raise ValueError(f"hashing must be one of {tuple(_MODES)}, got {hashing!r}")
         self.offsets = offsets
@@ -125,11 +143,7 @@ class TileCoder:
                 self._table[:2] = 0
         self.n_active = n
         self._mem = self.memory or 0
-        disp = (
-            2 * np.arange(d, dtype=np.int64) + 1
-            if offsets == "asymmetric"
-            else np.ones(d, dtype=np.int64)
-        )
+        disp = _DISPLACEMENTS[offsets](np.arange(d, dtype=np.int64))
         t = np.arange(n, dtype=np.int64)[:, None]
         self._geom = np.ascontiguousarray(
             np.vstack([self.tiles, radix, self.wrap, (t * disp[None, :]) % n]).astype(np.int64)

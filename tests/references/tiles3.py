@@ -67,7 +67,16 @@ def reference_tiles(iht_or_size, num_tilings, floats, ints=(), wrap_widths=None,
     return [iht_or_size.index(k, readonly) for k in keys]
 
 
-def tile_coder_coordinates(x, low, high, tiles, tilings, wrap, uniform=False):
+# Displacement of dimension i per tiling, for each of TileCoder's ``offsets``: tiles3's odd
+# numbers, the diagonal, and the knight's move (1, 2) continued by consecutive integers.
+DISPLACEMENTS = {
+    "asymmetric": lambda i: 2 * i + 1,
+    "uniform": lambda i: 1,
+    "knight": lambda i: i + 1,
+}
+
+
+def tile_coder_coordinates(x, low, high, tiles, tilings, wrap, offsets="asymmetric"):
     """TileCoder's documented tile coordinates of every tiling, as tuples (t, c_0, ...)."""
     out = []
     for t in range(tilings):
@@ -77,7 +86,7 @@ def tile_coder_coordinates(x, low, high, tiles, tilings, wrap, uniform=False):
             s = (float(x[i]) - float(low[i])) * (top / (float(high[i]) - float(low[i])))
             s = min(max(s, 0.0), top)
             q = min(math.floor(s), tiles[i] * tilings)
-            displacement = 1 if uniform else 2 * i + 1
+            displacement = DISPLACEMENTS[offsets](i)
             c = (q + (t * displacement) % tilings) // tilings
             coords.append(c % tiles[i] if wrap[i] else c)
         out.append(tuple(coords))

@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from references.knight import KnightTileCoderReference
 from references.tiles3 import (
     ReferenceIHT,
     dense_index,
@@ -17,9 +18,9 @@ from representations import TileCoder
 RNG = np.random.default_rng(11)
 
 
-def _reference_dense(coder, x, uniform=False):
+def _reference_dense(coder, x):
     coords = tile_coder_coordinates(
-        x, coder.low, coder.high, coder.tiles, coder.tilings, coder.wrap, uniform
+        x, coder.low, coder.high, coder.tiles, coder.tilings, coder.wrap, coder.offsets
     )
     return [dense_index(c, coder.tiles, coder.wrap) for c in coords]
 
@@ -44,7 +45,7 @@ def test_dense_indices_match_documented_coordinates(low, high, tiles, tilings, w
     X = np.vstack([RNG.uniform(lo - 0.2 * span, hi + 0.2 * span, size=(60, len(low))), lo, hi])
     for x in X:
         got = coder.encode(x)
-        assert got.tolist() == _reference_dense(coder, x, offsets == "uniform")
+        assert got.tolist() == _reference_dense(coder, x)
         assert ((got >= 0) & (got < coder.n_features)).all()
     assert np.array_equal(coder.encode_batch(X), np.array([coder.encode(x) for x in X]))
 
@@ -150,7 +151,7 @@ def test_bad_observations():
         ({"high": [1.0, np.inf]}, "finite"),
         ({"memory": 0}, "memory"),
         ({"hashing": "md5", "memory": 8}, "hashing"),
-        ({"offsets": "knight"}, "offsets"),
+        ({"offsets": "king"}, "offsets"),
         ({"wrap": (True,)}, "wrap"),
         ({"tiles": 1000, "tilings": 1000}, "memory=None"),
     ],
@@ -176,3 +177,54 @@ def test_lists_and_strided_vectors_encode_like_contiguous_arrays():
     assert np.array_equal(coder.encode([0.2, 0.5, 0.7]), expected)
     with pytest.raises(ValueError, match="x must have shape"):
         coder.encode(np.zeros(4))
+
+
+@pytest.mark.parametrize(
+    ("dims", "tiles", "tilings", "memory", "hashing"),
+    [
+        (1, 5, 4, None, "table"),
+        (2, 4, 8, None, "table"),
+        (3, (2, 7, 3), 5, None, "table"),
+        (12, 3, 16, None, "table"),
+        (2, 6, 8, 200, "table"),  # fills up: the modular fallback is exercised
+        (8, 4, 16, 2**16, "table"),
+        (5, 4, 6, 1000, "modular"),
+    ],
+)
+def test_knight_offsets_match_the_plain_python_reference(dims, tiles, tilings, memory, hashing):
+    rng = np.random.default_rng(dims * 100 + tilings)
+    low = rng.uniform(-3, 0, dims)
+    high = low + rng.uniform(0.5, 4, dims)
+    coder = TileCoder(low, high, tiles, tilings, memory=memory, hashing=hashing, offsets="knight")
+    ref = KnightTileCoderReference(low, high, tiles, tilings, memory=memory, hashing=hashing)
+    span = high - low
+    X = rng.uniform(low - 0.1 * span, high + 0.1 * span, size=(400, dims))
+    X[::5] = X[1]  # revisits
+    X[3] = low
+    X[4] = high
+    got = [coder.encode(x).tolist() for x in X]
+    assert got == [ref.indices(x) for x in X]
+    n = coder.n_features
+    assert all(0 <= i < n for row in got for i in row)
+
+
+def test_knight_offsets_shift_tiling_t_by_t_knight_moves_in_2d():
+    # A point just above the origin, in quanta of 1 / (tiles * tilings): tiling t's tile is
+    # (floor((qx + t) / n), floor((qy + 2 t mod n) / n)), the knight's move (1, 2) per tiling.
+    tiles, n = 4, 8
+    coder = TileCoder([0.0, 0.0], [1.0, 1.0], tiles, n, offsets="knight")
+    for qx, qy in [(0, 0), (3, 5), (7, 6), (12, 1)]:
+        x = (np.array([qx, qy]) + 0.5) / (tiles * n)
+        cells = np.stack(np.unravel_index(coder.encode(x) % (tiles + 1) ** 2, (tiles + 1,) * 2))
+        t = np.arange(n)
+        np.testing.assert_array_equal(cells[0], (qx + t) // n)
+        np.testing.assert_array_equal(cells[1], (qy + (2 * t) % n) // n)
+
+
+def test_knight_batch_equals_online_and_differs_from_other_offsets():
+    X = RNG.random((200, 3))
+    knight = TileCoder(np.zeros(3), np.ones(3), 4, 8, offsets="knight")
+    np.testing.assert_array_equal(knight.encode_batch(X), [knight.encode(x) for x in X])
+    for other in ("asymmetric", "uniform"):
+        coder = TileCoder(np.zeros(3), np.ones(3), 4, 8, offsets=other)
+        assert not np.array_equal(coder.encode_batch(X), knight.encode_batch(X))
