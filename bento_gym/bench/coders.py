@@ -1,14 +1,16 @@
-"""Our coders' encode against the peers a user would otherwise pick, in the same process.
+"""Our coders' encode against peers and against measured compute floors, in one process.
 
-- SKC at the paper's best setting (12-D, K=8000, eta=0.025) against
-  :class:`.peers.NumpySelectiveKanerva` on the same prototypes (target: >= 20x faster, <= 15 us).
-- TC at 12-D, 16 tilings of 4 tiles (target: <= 1.5 us): without hashing and with uniform
-  offsets against PyFixedReps' Rust tile coder, which tiles the cube the same way (target:
-  >= 2x faster); hashed into 2**20 features against the plain-Python tiles3
-  (:func:`representations.tile_coding.tiles` with an ``IHT``), which gives the same indices.
+- SKC at the paper's best setting (12-D, K=8000, eta=0.025), online (one observation per
+  call) against :class:`.peers.NumpySelectiveKanerva` (target >= 30x) and faiss'
+  ``IndexFlatL2`` one query at a time (target >= 10x), all on the same prototypes; batched
+  (``encode_batch``) against faiss batched. Our batch must be >= 2x faster per observation
+  than our online encode, and our online encode within 3x of its floor (:mod:`.floors`).
+- TC at 12-D, 16 tilings of 4 tiles: without hashing and with uniform offsets against
+  PyFixedReps' Rust tile coder, which tiles the cube the same way (target >= 2x); hashed into
+  2**20 features against the plain-Python tiles3 (same indices). Each also against its floor.
 
-Each encode is one observation, cycling through seeded uniform observations; the speed-up is
-the peer's median over ours.
+Online encodes cycle through seeded uniform observations; every ratio is between medians
+measured in this run, so it carries across machines better than the microseconds do.
 """
 
 from __future__ import annotations
@@ -20,7 +22,14 @@ import numpy as np
 
 from bento_gym.timing import sample_ns, summarize_ns
 
-from .peers import NumpySelectiveKanerva, plain_tiles3, pyfixedreps_tile_coder
+from .cpu import cpu_target, describe
+from .floors import skc_floor_us, tc_floor_us
+from .peers import (
+    FaissSelectiveKanerva,
+    NumpySelectiveKanerva,
+    plain_tiles3,
+    pyfixedreps_tile_coder,
+)
 from .workloads import kanerva_coder, observations, tile_coder
 
 __all__ = ["SKC", "TC", "report", "run"]
@@ -29,11 +38,20 @@ SKC = {"dims": 12, "n_prototypes": 8000, "eta": 0.025}
 TC = {"dims": 12, "tiles": 4, "tilings": 16, "memory": 2**20}
 STEPS = 20_000
 QUICK_STEPS = 300
+BATCH = 4096
+QUICK_BATCH = 256
+TARGETS = {"numpy": 30.0, "faiss online": 10.0, "pyfixedreps": 2.0, "batch": 2.0, "floor": 3.0}
 
 
 def _time(encode: Callable[[np.ndarray], object], xs: np.ndarray, n: int) -> dict[str, float]:
     rows = itertools.cycle(list(xs))
     return summarize_ns(sample_ns(lambda: encode(next(rows)), n=n, warmup=20))
+
+
+def _time_batch(encode_batch: Callable[[np.ndarray], object], X: np.ndarray) -> dict[str, float]:
+    """Per-observation summary of ``encode_batch(X)`` over a few calls."""
+    summary = summarize_ns(sample_ns(lambda: encode_batch(X), n=5, warmup=1))
+    return {**summary, **{k: summary[k] / len(X) for k in ("median_us", "p99_us", "max_us")}}
 
 
 def _row(name: str, ours: dict, peer: str, peer_summary: dict | None, **extra: object) -> dict:
@@ -48,30 +66,93 @@ def _row(name: str, ours: dict, peer: str, peer_summary: dict | None, **extra: o
     }
 
 
+def _floor(name: str, ours_us: float, floor_us: float, **extra: object) -> dict:
+    return {
+        "name": name,
+        "ours_us": ours_us,
+        "floor_us": floor_us,
+        "over_floor": ours_us / floor_us,
+        **extra,
+    }
+
+
 def run(quick: bool = False, seed: int = 0) -> dict:
-    """Encode time of our SKC and TC and of their peers; speed-ups of ours over each."""
+    """Encode times of our SKC and TC, their peers and their floors, and the ratios."""
     n = QUICK_STEPS if quick else STEPS
-    return {"rows": [_skc_row(n, seed), *_tc_rows(n, seed)]}
+    batch = QUICK_BATCH if quick else BATCH
+    skc = _skc(n, batch, seed)
+    tc = _tc(n, batch, seed)
+    return {
+        "cpu": cpu_target(),
+        "rows": skc["rows"] + tc["rows"],
+        "floors": skc["floors"] + tc["floors"],
+        "batch": skc["batch"],
+    }
 
 
-def _skc_row(n: int, seed: int) -> dict:
+def _skc(n: int, batch: int, seed: int) -> dict:
     dims, k, eta = SKC["dims"], SKC["n_prototypes"], SKC["eta"]
     xs = observations(dims, 1024, seed)
+    X = observations(dims, batch, seed + 1)
     ours = kanerva_coder(dims, k, eta, seed)
-    peer = NumpySelectiveKanerva(ours.prototypes, np.zeros(dims), np.ones(dims), eta)
-    return _row(
-        f"skc {dims}-D K={k} eta={eta}",
-        _time(ours.encode, xs, n),
-        "numpy argpartition SKC",
-        _time(peer.encode, xs, max(n // 10, 50)),
-        target_us=15.0,
-        target_speedup=20.0,
-    )
+    low, high = np.zeros(dims), np.ones(dims)
+    name = f"skc {dims}-D K={k} eta={eta}"
+    online = _time(ours.encode, xs, n)
+    batched = _time_batch(ours.encode_batch, X)
+    numpy_peer = NumpySelectiveKanerva(ours.prototypes, low, high, eta)
+    rows = [
+        _row(
+            name,
+            online,
+            "numpy argpartition SKC",
+            _time(numpy_peer.encode, xs, max(n // 10, 50)),
+            target_speedup=TARGETS["numpy"],
+        )
+    ]
+    try:
+        faiss_peer = FaissSelectiveKanerva(ours.prototypes, low, high, eta)
+    except ModuleNotFoundError as exc:
+        rows.append(_row(name, online, "faiss IndexFlatL2 online", None, error=str(exc)))
+        rows.append(_row(f"{name} batch", batched, "faiss IndexFlatL2 batch", None))
+    else:
+        rows.append(
+            _row(
+                name,
+                online,
+                "faiss IndexFlatL2 online",
+                _time(faiss_peer.encode, xs, max(n // 10, 50)),
+                target_speedup=TARGETS["faiss online"],
+            )
+        )
+        rows.append(
+            _row(
+                f"{name} batch",
+                batched,
+                "faiss IndexFlatL2 batch",
+                _time_batch(faiss_peer.encode_batch, X),
+            )
+        )
+    floor_us = skc_floor_us(ours, X)
+    floors = [
+        _floor(name, online["median_us"], floor_us, target=TARGETS["floor"]),
+        _floor(f"{name} batch", batched["median_us"], floor_us),
+    ]
+    speedup = online["median_us"] / batched["median_us"]
+    batch_row = {
+        "name": name,
+        "online_us": online["median_us"],
+        "batch_us": batched["median_us"],
+        "batch_rows": batch,
+        "speedup": speedup,
+        "target": TARGETS["batch"],
+    }
+    return {"rows": rows, "floors": floors, "batch": batch_row}
 
 
-def _tc_rows(n: int, seed: int) -> list[dict]:
+def _tc(n: int, batch: int, seed: int) -> dict:
     dims, tiles, tilings, memory = TC["dims"], TC["tiles"], TC["tilings"], TC["memory"]
     xs = observations(dims, 1024, seed)
+    X = observations(dims, batch, seed + 1)
     # PyFixedReps has no hashing and shifts every tiling along the diagonal: compare it with
     # our dense coder with uniform offsets, which tiles the cube the same way.
     dense = tile_coder(dims, tiles, tilings, None, offsets="uniform")
@@ -85,28 +166,33 @@ def _tc_rows(n: int, seed: int) -> list[dict]:
             ours_dense,
             "PyFixedReps (Rust)",
             _time(rust_indices, xs, n),
-            target_us=1.5,
-            target_speedup=2.0,
+            target_speedup=TARGETS["pyfixedreps"],
         )
     except ModuleNotFoundError as exc:
         rust = _row(dense_name, ours_dense, "PyFixedReps (Rust)", None, error=str(exc))
     # tiles3 with an IHT computes exactly what our default coder (hashing="table") does.
     hashed = tile_coder(dims, tiles, tilings, memory)
+    hashed_name = f"{name} hashed into {memory}"
+    ours_hashed = _time(hashed.encode, xs, n)
     plain = _row(
-        f"{name} hashed into {memory}",
-        _time(hashed.encode, xs, n),
+        hashed_name,
+        ours_hashed,
         "plain-Python tiles3",
         _time(plain_tiles3(memory, tilings, tiles), xs, max(n // 10, 50)),
-        target_us=1.5,
     )
-    return [rust, plain]
+    floors = [
+        _floor(dense_name, ours_dense["median_us"], tc_floor_us(dense, X)),
+        _floor(hashed_name, ours_hashed["median_us"], tc_floor_us(hashed, X)),
+    ]
+    return {"rows": [rust, plain], "floors": floors}
 
 
 def report(result: dict) -> str:
-    """Our encode against each peer, as text (microseconds)."""
+    """Our encode against each peer and each floor, as text (microseconds)."""
     lines = [
-        "Encode, one observation, one core (us): ours against peers",
-        f"{'coder':<42}{'ours':>9}{'peer':>24}{'peer us':>10}{'speed-up':>10}",
+        describe(result["cpu"]),
+        "Encode, one core (us per observation): ours against peers",
+        f"{'coder':<42}{'ours':>9}{'peer':>26}{'peer us':>10}{'speed-up':>10}",
     ]
     for row in result["rows"]:
         peer = row["peer_result"]
@@ -115,5 +201,18 @@ def report(result: dict) -> str:
             if peer is not None
             else f"  not measured: {row.get('error', '')}"
         )
-        lines.append(f"{row['name']:<42}{row['ours']['median_us']:>9.2f}{row['peer']:>24}{tail}")
+        lines.append(f"{row['name']:<42}{row['ours']['median_us']:>9.2f}{row['peer']:>26}{tail}")
+    lines.append(
+        f"{'ours against the compute floor':<42}{'ours':>9}{'floor':>10}{'ours/floor':>12}"
+    )
+    for row in result["floors"]:
+        lines.append(
+            f"{row['name']:<42}{row['ours_us']:>9.2f}{row['floor_us']:>10.2f}"
+            f"{row['over_floor']:>11.1f}x"
+        )
+    b = result["batch"]
+    lines.append(
+        f"{b['name']}: encode_batch of {b['batch_rows']} rows {b['batch_us']:.2f} us per"
+        f" observation, online {b['online_us']:.2f} us: {b['speedup']:.1f}x"
+    )
     return "\n".join(lines)

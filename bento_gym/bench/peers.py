@@ -4,6 +4,9 @@
   code does it — vectorised numpy Euclidean distances to every prototype, then
   ``np.argpartition`` for the ``c`` nearest. It is given our coder's prototype matrix, so it
   selects the same prototype set and the comparison is like with like.
+- :class:`FaissSelectiveKanerva`: faiss' exact ``IndexFlatL2`` over the same prototypes (in the
+  unit cube, float32) searched for the ``c`` nearest, on one thread; online (one query per
+  call) and batched (many queries per call). PyPI ``faiss-cpu``, in the ``bench`` extra.
 - :func:`pyfixedreps_tile_coder`: PyFixedReps' Rust tile coder (PyPI ``pyfixedreps-andnp``,
   installed by the ``bench`` extra). It tiles the unit cube into ``tiles**dims`` cells per tiling
   with no hashing, so the benchmark compares it with ours at the same dims, tiles and tilings.
@@ -19,7 +22,22 @@ import numpy as np
 
 from representations.tile_coding import IHT, tiles
 
-__all__ = ["NumpySelectiveKanerva", "plain_tiles3", "pyfixedreps_tile_coder"]
+__all__ = [
+    "FaissSelectiveKanerva",
+    "NumpySelectiveKanerva",
+    "plain_tiles3",
+    "pyfixedreps_tile_coder",
+]
+
+
+def _faiss() -> object:
+    try:
+        import faiss
+    except ModuleNotFoundError as exc:
+        raise ModuleNotFoundError(
+            "the faiss peer needs the bench extra: pip install 'bento-gym[bench]'"
+        ) from exc
+    return faiss
 
 
 class NumpySelectiveKanerva:
@@ -57,6 +75,38 @@ class NumpySelectiveKanerva:
         s = (np.asarray(x, dtype=np.float64) - self.low) / self.span
         distances = np.sqrt(np.sum((self.prototypes - s) ** 2, axis=1))
         return np.argpartition(distances, self.n_active)[: self.n_active]
+
+
+class FaissSelectiveKanerva(NumpySelectiveKanerva):
+    """Selective Kanerva coding with faiss' exact ``IndexFlatL2`` search for the ``c`` nearest.
+
+    Same arguments as :class:`NumpySelectiveKanerva`. faiss runs on one thread
+    (``faiss.omp_set_num_threads(1)``), as our coder does.
+
+    Raises:
+        ModuleNotFoundError: the ``bench`` extra (``faiss-cpu``) is not installed.
+    """
+
+    def __init__(
+        self, prototypes: np.ndarray, low: np.ndarray, high: np.ndarray, eta: float
+    ) -> None:
+        super().__init__(prototypes, low, high, eta)
+        faiss = _faiss()
+        faiss.omp_set_num_threads(1)
+        self.index = faiss.IndexFlatL2(self.prototypes.shape[1])
+        self.index.add(np.ascontiguousarray(self.prototypes, dtype=np.float32))
+
+    def _scaled(self, X: np.ndarray) -> np.ndarray:
+        u = np.clip((np.asarray(X, dtype=np.float64) - self.low) / self.span, 0.0, 1.0)
+        return np.ascontiguousarray(u, dtype=np.float32)
+
+    def encode(self, x: np.ndarray) -> np.ndarray:
+        """Indices (int64, nearest first) of the ``n_active`` prototypes nearest to ``x``."""
+        return self.index.search(self._scaled(x)[None, :], self.n_active)[1][0]
+
+    def encode_batch(self, X: np.ndarray) -> np.ndarray:
+        """Indices (T, n_active) of the nearest prototypes of each row of ``X`` (T, d)."""
+        return self.index.search(self._scaled(X), self.n_active)[1]
 
 
 def pyfixedreps_tile_coder(dims: int, tiles: int, tilings: int) -> tuple[Callable, int]:

@@ -24,16 +24,20 @@ SECTIONS = ("table1", "latency", "coders", "learner", "simulation", "scaling")
 def _meta(quick: bool, sections: Sequence[str]) -> dict:
     import numba
 
+    from bento_gym.bench.cpu import cpu_target
+
     about = machine()
     return {
         "quick": quick,
         "sections": list(sections),
         "started": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
         "cpu": about["cpu"],
+        "cpu_target": cpu_target(),
         "cpus_on_machine": about["cpus_on_machine"],
         "numba_threads": numba.get_num_threads(),
         **library_versions(),
         "pyfixedreps": version_of("pyfixedreps-andnp"),
+        "faiss": version_of("faiss-cpu"),
         "load_average_start": about["load_average"],
     }
 

@@ -1,5 +1,8 @@
 """Table I of the paper, by search: the most features whose full online step fits in 100 ms.
 
+The search runs at the paper's 100 ms and again at 33 ms, the control step of a 30 Hz
+prosthesis controller (quick runs scale both budgets alike).
+
 For each representation (TC, SKC) and each of the paper's dimensions (2, 8, 12), the number of
 features grows geometrically from a small size while the median full-step time (encode one
 observation + one true online TD(lambda) step, see :mod:`.workloads`) stays within the budget,
@@ -14,7 +17,7 @@ memory size, so TC ends up memory-bound).
 from __future__ import annotations
 
 import gc
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 from bento_gym.paper import STEP_BUDGET_MS, TABLE1
 
@@ -23,6 +26,8 @@ from .workloads import Setting, build, footprint_bytes, measure_step
 __all__ = ["QUICK", "SearchLimits", "measure", "report", "run", "search"]
 
 DIMS = (2, 8, 12)
+CONTROL_MS = 1000.0 / 30.0
+"""The step of a 30 Hz controller, the second budget beside the paper's."""
 
 
 @dataclass(frozen=True)
@@ -148,7 +153,7 @@ def search(representation: str, dims: int, limits: SearchLimits, seed: int = 0) 
 
 
 def run(quick: bool = False, memory_bytes: int | None = None, seed: int = 0) -> list[dict]:
-    """Table I rows for TC and SKC at 2, 8 and 12 dimensions.
+    """Table I rows for TC and SKC at 2, 8 and 12 dimensions, at the budget and at 33 ms.
 
     Args:
         quick: use :data:`QUICK` limits (a 1 ms budget, a 32 MiB cap) instead of the paper's.
@@ -160,16 +165,29 @@ def run(quick: bool = False, memory_bytes: int | None = None, seed: int = 0) -> 
         if memory_bytes < 1:
             raise ValueError(f"memory_bytes must be >= 1, got {memory_bytes}")
         limits = SearchLimits(**{**asdict(limits), "memory_bytes": int(memory_bytes)})
-    return [search(rep, dims, limits, seed) for rep in ("tc", "skc") for dims in DIMS]
+    control = replace(limits, budget_ms=limits.budget_ms * CONTROL_MS / STEP_BUDGET_MS)
+    return [
+        search(rep, dims, budget, seed)
+        for budget in (limits, control)
+        for rep in ("tc", "skc")
+        for dims in DIMS
+    ]
 
 
 def report(rows: list[dict]) -> str:
     """Table I side by side with the paper's, as text."""
     if not rows:
         return "Table I: no rows"
+    budgets = sorted({r["limits"]["budget_ms"] for r in rows}, reverse=True)
+    return "\n\n".join(
+        _report_budget([r for r in rows if r["limits"]["budget_ms"] == b]) for b in budgets
+    )
+
+
+def _report_budget(rows: list[dict]) -> str:
     budget_ms, cap_gib = rows[0]["limits"]["budget_ms"], rows[0]["limits"]["memory_bytes"] / 2**30
     lines = [
-        f"Table I: max features whose full step (encode + TD update) fits in {budget_ms:g} ms,"
+        f"Table I: max features whose full step (encode + TD update) fits in {budget_ms:.4g} ms,"
         f" one core, memory cap {cap_gib:.2f} GiB",
         f"{'repr':<5}{'dims':>5}{'ours':>14}{'bound':>8}{'paper':>10}{'ratio':>10}"
         f"{'median us':>12}{'p99 us':>10}{'encode':>10}{'learn':>10}{'MiB':>7}",

@@ -1,6 +1,9 @@
-"""The performance targets of issues 4 and 7, checked against one ``bento-gym bench`` result.
+"""The performance targets (issue 17), checked against one ``bento-gym bench`` result.
 
-A target whose section was not run is left out; targets are reported, never asserted.
+Every coder target is a ratio of two times measured in the same run (ours against a peer,
+against our own online encode, or against a compute floor), so it should hold on any x86-64
+CPU; Table I compares with the paper's figures. A target whose section was not run, or whose
+peer is missing, is left out; targets are reported, never asserted.
 """
 
 from __future__ import annotations
@@ -10,44 +13,56 @@ __all__ = ["evaluate", "report"]
 
 def _target(what: str, measured: float, goal: float, higher_is_better: bool) -> dict:
     met = measured >= goal if higher_is_better else measured <= goal
-    return {"target": what, "measured": measured, "goal": goal, "met": bool(met)}
+    return {
+        "target": what,
+        "measured": measured,
+        "goal": goal,
+        "direction": ">=" if higher_is_better else "<=",
+        "met": bool(met),
+    }
 
 
-def evaluate(result: dict) -> list[dict]:
-    """Each target with its measured value, goal and whether it is met."""
-    out: list[dict] = []
-    for row in result.get("table1", []):
-        name = f"Table I {row['representation']} {row['dims']}-D"
+def _table1(rows: list[dict]) -> list[dict]:
+    out = []
+    for row in rows:
+        name = (
+            f"Table I {row['limits']['budget_ms']:.4g} ms {row['representation']} {row['dims']}-D"
+        )
         if row["representation"] == "skc":
             out.append(_target(f"{name}: x paper", row["ratio"], 1000.0, True))
         else:
             bound = 1.0 if row["bound"] == "memory" else 0.0
             out.append(_target(f"{name}: memory-bound (1 = yes)", bound, 1.0, True))
+    return out
+
+
+def _coders(coders: dict) -> list[dict]:
+    out = []
+    for row in coders.get("rows", []):
+        if "target_speedup" in row and row["speedup"] is not None:
+            what = f"{row['name']} vs {row['peer']}, x faster"
+            out.append(_target(what, row["speedup"], row["target_speedup"], True))
+    for row in coders.get("floors", []):
+        if "target" in row:
+            out.append(
+                _target(f"{row['name']} ours / floor", row["over_floor"], row["target"], False)
+            )
+    batch = coders.get("batch")
+    if batch is not None:
+        what = f"{batch['name']} batch vs online per observation, x faster"
+        out.append(_target(what, batch["speedup"], batch["target"], True))
+    return out
+
+
+def evaluate(result: dict) -> list[dict]:
+    """Each target with its measured value, goal, direction and whether it is met."""
+    out = _table1(result.get("table1", []))
     for row in result.get("latency", {}).get("rows", []):
         if (row["representation"], row["dims"], row["n_features"]) == ("skc", 12, 8000):
             step = row["step"]
-            out.append(_target("12-D SKC K=8000 step median us", step["median_us"], 20.0, False))
             ratio = step["p99_us"] / step["median_us"]
             out.append(_target("12-D SKC K=8000 step p99 / median", ratio, 2.0, False))
-    for row in result.get("coders", {}).get("rows", []):
-        if "target_us" in row:
-            out.append(
-                _target(
-                    f"{row['name']} encode median us",
-                    row["ours"]["median_us"],
-                    row["target_us"],
-                    False,
-                )
-            )
-        if "target_speedup" in row and row["speedup"] is not None:
-            out.append(
-                _target(
-                    f"{row['name']} vs {row['peer']} speed-up",
-                    row["speedup"],
-                    row["target_speedup"],
-                    True,
-                )
-            )
+    out.extend(_coders(result.get("coders", {})))
     learner = result.get("learner", {}).get("target", {})
     if "median_us" in learner:
         what = f"learner step, {learner['n_features']:.0e} features, {learner['active']} active, us"
@@ -64,8 +79,9 @@ def evaluate(result: dict) -> list[dict]:
 
 def report(targets: list[dict]) -> str:
     """The targets as text, one per line."""
-    lines = ["Targets"]
+    lines = ["Targets (ratios measured in this run)"]
     for t in targets:
         mark = "met" if t["met"] else "MISSED"
-        lines.append(f"  {mark:<7}{t['target']:<60}{t['measured']:>12.2f}  (goal {t['goal']:g})")
+        goal = f"(goal {t['direction']} {t['goal']:g})"
+        lines.append(f"  {mark:<7}{t['target']:<66}{t['measured']:>10.2f}  {goal}")
     return "\n".join(lines)

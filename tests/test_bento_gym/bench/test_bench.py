@@ -46,7 +46,12 @@ def test_json_has_every_section_and_meta(bench_json):
 def test_table1_rows_cover_the_paper_and_are_consistent(bench_json):
     _, result = bench_json
     rows = result["table1"]
-    assert sorted((r["representation"], r["dims"]) for r in rows) == sorted(TABLE1)
+    budgets = [r["limits"]["budget_ms"] for r in rows]
+    paper_budget = table1.QUICK.budget_ms
+    assert sorted(set(budgets)) == pytest.approx([paper_budget / 3, paper_budget], rel=0.01)
+    for budget in set(budgets):
+        at = [r for r in rows if r["limits"]["budget_ms"] == budget]
+        assert sorted((r["representation"], r["dims"]) for r in at) == sorted(TABLE1)
     for r in rows:
         limits = r["limits"]
         assert r["paper"] == TABLE1[(r["representation"], r["dims"])][0]
@@ -95,9 +100,12 @@ def test_latency_rows_split_the_step(bench_json):
 @pytest.mark.slow  # shares the ~20-50 s quick run of the whole command
 def test_coders_rows_name_each_peer_and_ratio(bench_json):
     _, result = bench_json
-    rows = result["coders"]["rows"]
+    coders = result["coders"]
+    rows = coders["rows"]
     assert [r["peer"] for r in rows] == [
         "numpy argpartition SKC",
+        "faiss IndexFlatL2 online",
+        "faiss IndexFlatL2 batch",
         "PyFixedReps (Rust)",
         "plain-Python tiles3",
     ]
@@ -105,6 +113,17 @@ def test_coders_rows_name_each_peer_and_ratio(bench_json):
         _positive_summary(r["ours"])
         _positive_summary(r["peer_result"])
         assert r["speedup"] == pytest.approx(r["peer_result"]["median_us"] / r["ours"]["median_us"])
+    online = rows[0]["ours"]["median_us"]
+    assert rows[1]["ours"]["median_us"] == online
+    for f in coders["floors"]:
+        assert f["floor_us"] > 0 and f["over_floor"] == pytest.approx(f["ours_us"] / f["floor_us"])
+    assert coders["floors"][0]["ours_us"] == online
+    batch = coders["batch"]
+    assert batch["batch_us"] == rows[2]["ours"]["median_us"]
+    assert batch["speedup"] == pytest.approx(online / batch["batch_us"])
+    for where in (coders["cpu"], result["meta"]["cpu_target"]):
+        assert where["simd"] in ("avx512f", "avx2", "avx", "sse4.2", "none")
+        assert where["numba_cpu"] and where["model"] == result["meta"]["cpu"]
 
 
 @pytest.mark.slow  # shares the ~20-50 s quick run of the whole command
@@ -127,15 +146,58 @@ def test_scaling_points_and_figure(bench_json):
 
 
 @pytest.mark.slow  # shares the ~20-50 s quick run of the whole command
-def test_targets_are_reported_not_asserted(bench_json):
+def test_targets_are_the_measured_ratios_against_their_goals(bench_json):
     _, result = bench_json
-    assert result["targets"] == targets.evaluate(result)
-    names = [t["target"] for t in result["targets"]]
-    assert "12-D SKC K=8000 step median us" in names
-    for t in result["targets"]:
-        higher = t["measured"] >= t["goal"]
-        lower = t["measured"] <= t["goal"]
-        assert t["met"] in (higher, lower)
+    got = {t["target"]: t for t in result["targets"]}
+    coders = result["coders"]
+    numpy_row, faiss_row, _, rust_row, _ = coders["rows"]
+    name = numpy_row["name"]
+    # each coder target, derived here from the section's raw times
+    expected = {
+        f"{name} vs numpy argpartition SKC, x faster": (
+            numpy_row["peer_result"]["median_us"] / numpy_row["ours"]["median_us"],
+            ">=",
+            30.0,
+        ),
+        f"{name} vs faiss IndexFlatL2 online, x faster": (
+            faiss_row["peer_result"]["median_us"] / faiss_row["ours"]["median_us"],
+            ">=",
+            10.0,
+        ),
+        f"{rust_row['name']} vs PyFixedReps (Rust), x faster": (
+            rust_row["peer_result"]["median_us"] / rust_row["ours"]["median_us"],
+            ">=",
+            2.0,
+        ),
+        f"{name} batch vs online per observation, x faster": (
+            coders["batch"]["online_us"] / coders["batch"]["batch_us"],
+            ">=",
+            2.0,
+        ),
+        f"{name} ours / floor": (
+            coders["floors"][0]["ours_us"] / coders["floors"][0]["floor_us"],
+            "<=",
+            3.0,
+        ),
+    }
+    for what, (measured, direction, goal) in expected.items():
+        t = got[what]
+        assert t["measured"] == pytest.approx(measured)
+        assert (t["direction"], t["goal"]) == (direction, goal)
+        assert t["met"] == (measured >= goal if direction == ">=" else measured <= goal)
+    skc_latency = next(r for r in result["latency"]["rows"] if r["representation"] == "skc")
+    tail = got["12-D SKC K=8000 step p99 / median"]
+    ratio = skc_latency["step"]["p99_us"] / skc_latency["step"]["median_us"]
+    assert tail["measured"] == pytest.approx(ratio) and tail["met"] == (ratio <= 2.0)
+    for r in result["table1"]:
+        prefix = f"Table I {r['limits']['budget_ms']:.4g} ms {r['representation']} {r['dims']}-D"
+        if r["representation"] == "skc":
+            assert got[f"{prefix}: x paper"]["met"] == (r["max_features"] / r["paper"] >= 1000)
+        else:
+            assert got[f"{prefix}: memory-bound (1 = yes)"]["met"] == (r["bound"] == "memory")
+    assert not any(
+        t["target"].endswith(" us") and "learner" not in t["target"] for t in got.values()
+    )
 
 
 def test_default_runs_every_section_and_bad_only_is_rejected(capsys):
@@ -305,11 +367,31 @@ def test_summarize_and_sample():
 
 
 def test_targets_compare_each_measurement_with_its_goal():
+    limits = {"budget_ms": 100.0}
     result = {
         "table1": [
-            {"representation": "skc", "dims": 2, "ratio": 1000.0, "bound": "time"},
-            {"representation": "skc", "dims": 12, "ratio": 999.0, "bound": "memory"},
-            {"representation": "tc", "dims": 8, "ratio": 5.0, "bound": "time"},
+            {
+                "representation": "skc",
+                "dims": 2,
+                "ratio": 1000.0,
+                "bound": "time",
+                "limits": limits,
+            },
+            {
+                "representation": "skc",
+                "dims": 12,
+                "ratio": 999.0,
+                "bound": "memory",
+                "limits": limits,
+            },
+            {"representation": "tc", "dims": 8, "ratio": 5.0, "bound": "time", "limits": limits},
+            {
+                "representation": "tc",
+                "dims": 8,
+                "ratio": 5.0,
+                "bound": "memory",
+                "limits": {"budget_ms": 1000 / 30},
+            },
         ],
         "latency": {
             "rows": [
@@ -323,35 +405,34 @@ def test_targets_compare_each_measurement_with_its_goal():
         },
         "coders": {
             "rows": [
-                {
-                    "name": "x",
-                    "peer": "p",
-                    "ours": {"median_us": 1.0},
-                    "speedup": 2.5,
-                    "target_us": 1.5,
-                    "target_speedup": 3.0,
-                },
-                {
-                    "name": "y",
-                    "peer": "q",
-                    "ours": {"median_us": 1.0},
-                    "speedup": None,
-                    "target_speedup": 3.0,
-                },
-            ]
+                {"name": "x", "peer": "p", "speedup": 2.5, "target_speedup": 3.0},
+                {"name": "x", "peer": "f", "speedup": 3.0, "target_speedup": 3.0},
+                {"name": "y", "peer": "q", "speedup": None, "target_speedup": 3.0},
+                {"name": "z", "peer": "r", "speedup": 9.0},
+            ],
+            "floors": [
+                {"name": "x", "over_floor": 3.5, "target": 3.0},
+                {"name": "w", "over_floor": 1.0, "target": 3.0},
+                {"name": "v", "over_floor": 9.0},
+            ],
+            "batch": {"name": "x", "speedup": 2.0, "target": 2.0},
         },
         "learner": {"target": {"n_features": 10**6, "active": 32, "limit_us": 3.0}},
         "simulation": {"speed_x": 150.0, "target_x": 100.0},
     }
     met = {t["target"]: t["met"] for t in targets.evaluate(result)}
     assert met == {
-        "Table I skc 2-D: x paper": True,
-        "Table I skc 12-D: x paper": False,
-        "Table I tc 8-D: memory-bound (1 = yes)": False,
-        "12-D SKC K=8000 step median us": True,
+        "Table I 100 ms skc 2-D: x paper": True,
+        "Table I 100 ms skc 12-D: x paper": False,
+        "Table I 100 ms tc 8-D: memory-bound (1 = yes)": False,
+        "Table I 33.33 ms tc 8-D: memory-bound (1 = yes)": True,
         "12-D SKC K=8000 step p99 / median": False,
-        "x encode median us": True,
-        "x vs p speed-up": False,
+        "x vs p, x faster": False,
+        "x vs f, x faster": True,
+        "x ours / floor": False,
+        "w ours / floor": True,
+        "x batch vs online per observation, x faster": True,
         "simulated stream, x real time": True,
-    }  # no learner median (a quick run) and no peer result: those targets are left out
-    assert "MISSED" in targets.report(targets.evaluate(result))
+    }  # no learner median (a quick run), no peer result, no goal: those targets are left out
+    text = targets.report(targets.evaluate(result))
+    assert "MISSED" in text and "(goal <= 3)" in text and "(goal >= 3)" in text

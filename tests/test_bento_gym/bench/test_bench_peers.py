@@ -4,8 +4,9 @@ import sys
 
 import numpy as np
 import pytest
+from references.tiles3 import splitmix64
 
-from bento_gym.bench import peers
+from bento_gym.bench import floors, peers
 from representations import SelectiveKanervaCoder, TileCoder
 
 
@@ -84,3 +85,70 @@ def test_pyfixedreps_missing_says_how_to_install(monkeypatch):
     monkeypatch.setitem(sys.modules, "PyFixedReps", None)
     with pytest.raises(ModuleNotFoundError, match=r"bento-gym\[bench\]"):
         peers.pyfixedreps_tile_coder(2, 4, 4)
+
+
+def _exact_d2(prototypes, u):
+    p = np.asarray(prototypes, dtype=np.float64)
+    return ((p - u) ** 2).sum(axis=1)
+
+
+def _same_set_ties_aside(got, expected, d2, rel=1e-5):
+    """Equal sets, except members whose distance ties the c-th distance (to float32 rounding)."""
+    kth = np.sort(d2)[len(expected) - 1]
+    differ = set(got) ^ set(expected)
+    return all(abs(d2[i] - kth) <= rel * kth for i in differ) and len(set(got)) == len(expected)
+
+
+@pytest.mark.parametrize(("dims", "k", "eta"), [(2, 1000, 0.025), (12, 8000, 0.025), (5, 300, 0.1)])
+def test_faiss_skc_selects_our_prototype_set(dims, k, eta):
+    rng = np.random.default_rng(10 + dims)
+    low, high = -rng.random(dims) * 3, rng.random(dims) * 2 + 0.5
+    ours = SelectiveKanervaCoder(low, high, k, eta, seed=3)
+    peer = peers.FaissSelectiveKanerva(ours.prototypes, low, high, eta)
+    X = low + rng.random((40, dims)) * (high - low)
+    batch = peer.encode_batch(X)
+    assert batch.shape == (40, ours.c)
+    for x, row in zip(X, batch, strict=True):
+        expected = ours.encode(x).tolist()
+        d2 = _exact_d2(ours.prototypes, ours.scale(x))
+        online = peer.encode(x)
+        assert online.shape == (ours.c,)
+        assert _same_set_ties_aside(online.tolist(), expected, d2)
+        assert _same_set_ties_aside(row.tolist(), expected, d2)
+
+
+def test_faiss_missing_says_how_to_install(monkeypatch):
+    monkeypatch.setitem(sys.modules, "faiss", None)
+    with pytest.raises(ModuleNotFoundError, match=r"bento-gym\[bench\]"):
+        peers.FaissSelectiveKanerva(np.zeros((5, 2)), np.zeros(2), np.ones(2), 0.5)
+
+
+def test_skc_floor_computes_every_distance_of_the_same_prototypes():
+    coder = SelectiveKanervaCoder(np.zeros(12), np.ones(12), 5000, 0.025, seed=1)
+    X = np.random.default_rng(4).random((3, 12))
+    dist = np.empty(coder.n_features, dtype=np.float32)
+    u = np.empty(12, dtype=np.float32)
+    out = coder.out_buffer()
+    floors._skc_floor(X, coder._fparams, coder._protos, coder.n_features, dist, u, out)
+    # float32 sums in dimension order, as the coder documents: the last row's distances
+    p, v = coder.prototypes, X[-1].astype(np.float32)
+    ref = np.zeros(coder.n_features, dtype=np.float32)
+    for j in range(12):
+        ref += (p[:, j] - v[j]) ** 2
+    np.testing.assert_array_equal(dist, ref)
+    np.testing.assert_array_equal(out, np.arange(coder.c) + 2)
+    assert floors.skc_floor_us(coder, X) > 0
+
+
+@pytest.mark.parametrize("memory", [None, 2**12])
+def test_tc_floor_is_the_coordinate_and_hash_arithmetic(memory):
+    coder = TileCoder(np.zeros(4), np.ones(4), 3, 8, memory=memory)
+    X = np.random.default_rng(5).random((6, 4))
+    out = coder.out_buffer()
+    table = np.zeros(2, dtype=np.int64)
+    mode = floors.MODE_DENSE if memory is None else floors.MODE_MODULAR
+    floors._tc_floor(X, coder._fparams, coder._geom, table, mode, memory or 0, out)
+    dense = TileCoder(np.zeros(4), np.ones(4), 3, 8).encode(X[-1]).tolist()
+    expected = dense if memory is None else [splitmix64(k) % memory for k in dense]
+    assert out.tolist() == expected
+    assert floors.tc_floor_us(coder, X) > 0
