@@ -33,6 +33,7 @@ from collections.abc import Sequence
 from itertools import zip_longest
 
 import numpy as np
+from numba import types
 
 from ._tile_kernels import MODE_DENSE, MODE_MODULAR, MODE_TABLE, _tc_encode, _tc_encode_batch
 from ._validation import (
@@ -56,6 +57,27 @@ _DISPLACEMENTS = {
 }
 _MAX_DENSE = 2**62
 _F64 = np.dtype(np.float64)
+_I64 = np.dtype(np.int64)
+# The one signature every encode uses (x and out in any layout), compiled once on first use:
+# calling its entry point directly skips the dispatcher's type resolution, about 0.2 us of a
+# ~1 us encode. The caller guarantees the types: x and out 1-D float64 and int64 arrays.
+_SIGNATURE = (
+    types.Array(types.float64, 1, "A"),
+    types.Array(types.float64, 2, "C"),
+    types.Array(types.int64, 2, "C"),
+    types.Array(types.int64, 1, "C"),
+    types.int64,
+    types.int64,
+    types.Array(types.int64, 1, "A"),
+)
+_entry: list = []
+
+
+def _encode_entry() -> object:
+    """The compiled entry point of ``_tc_encode`` for :data:`_SIGNATURE`."""
+    if not _entry:
+        _entry.append(_tc_encode.compile(_SIGNATURE))
+    return _entry[0]
 
 
 class TileCoder:
@@ -143,6 +165,7 @@ class TileCoder:
                 self._table[:2] = 0
         self.n_active = n
         self._mem = self.memory or 0
+        self._encode = _encode_entry()
         disp = _DISPLACEMENTS[offsets](np.arange(d, dtype=np.int64))
         t = np.arange(n, dtype=np.int64)[:, None]
         self._geom = np.ascontiguousarray(
@@ -180,7 +203,7 @@ class TileCoder:
         """
         x = as_observation(x, self.low.size)
         check_out(out, self.tilings)
-        status = _tc_encode(x, self._fparams, self._geom, self._table, self._mode, self._mem, out)
+        status = self._encode(x, self._fparams, self._geom, self._table, self._mode, self._mem, out)
         if status:
             raise_status(status, x, self.low.size)
         return out
@@ -190,8 +213,8 @@ class TileCoder:
         # as_observation's fast path, inlined: a Python call is ~7% of this method's budget.
         if x.__class__ is not np.ndarray or x.dtype is not _F64 or x.ndim != 1:
             x = as_observation(x, self.low.size)
-        out = np.empty(self.tilings, dtype=np.int64)
-        status = _tc_encode(x, self._fparams, self._geom, self._table, self._mode, self._mem, out)
+        out = np.empty(self.tilings, _I64)
+        status = self._encode(x, self._fparams, self._geom, self._table, self._mode, self._mem, out)
         if status:
             raise_status(status, x, self.low.size)
         return out

@@ -27,7 +27,7 @@ def tile_setups(draw):
     wrap = draw(st.lists(st.booleans(), min_size=d, max_size=d))
     memory = draw(st.sampled_from([None, 1, 13, 4096]))
     hashing = draw(st.sampled_from(["table", "modular"]))
-    offsets = draw(st.sampled_from(["asymmetric", "uniform"]))
+    offsets = draw(st.sampled_from(["asymmetric", "uniform", "knight"]))
     xs = draw(st.lists(vectors(d), min_size=1, max_size=4))
     return low, low + width, tiles, tilings, wrap, memory, hashing, offsets, xs
 
@@ -43,7 +43,7 @@ def test_tile_coder_indices_in_range_and_match_reference(setup):
         assert ((got >= 0) & (got < coder.n_features)).all()
         if memory is None:
             coords = tile_coder_coordinates(
-                x, coder.low, coder.high, coder.tiles, tilings, coder.wrap, offsets == "uniform"
+                x, coder.low, coder.high, coder.tiles, tilings, coder.wrap, offsets
             )
             assert got.tolist() == [dense_index(c, coder.tiles, coder.wrap) for c in coords]
 
