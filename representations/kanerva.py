@@ -16,7 +16,9 @@ import numbers
 from collections.abc import Sequence
 
 import numpy as np
+from numba import types
 
+from ._entry import F64_ANY, I64_ANY, array, entry_point
 from ._kanerva_kernels import _kanerva_batch, _kanerva_encode, _skc_batch, _skc_encode
 from ._validation import (
     as_batch,
@@ -31,6 +33,21 @@ from .config import BLOCK, SAMPLE_HITS, SAMPLE_MIN, SAMPLE_SIGMAS
 __all__ = ["KanervaCoder", "SelectiveKanervaCoder"]
 
 _PRECISIONS = {"float64": np.float64, "float32": np.float32}
+_I64 = np.dtype(np.int64)
+
+
+def _skc_signature(precision: str) -> tuple:
+    """``_skc_encode``'s signature for scratch of ``precision`` (see ``_entry``)."""
+    scratch = types.float64 if precision == "float64" else types.float32
+    return (
+        F64_ANY,
+        array(types.float64, 2),
+        array(types.float32, 3, readonly=True),
+        array(types.int64, 1),
+        array(scratch, 1),
+        array(types.int64, 1),
+        I64_ANY,
+    )
 
 
 def _rng(seed: object) -> np.random.Generator:
@@ -239,6 +256,7 @@ class SelectiveKanervaCoder(_PrototypeCoder):
             [K, c, self._n_sample, self._rank, self._cap, self.real_valued], dtype=np.int64
         )
         self.fallbacks = 0
+        self._encode = entry_point(_skc_encode, _skc_signature(precision))
 
     def _sizes(self, K: int, c: int) -> None:
         """Threshold sample size, its rank and the candidate capacity (see the kernels)."""
@@ -254,7 +272,7 @@ class SelectiveKanervaCoder(_PrototypeCoder):
         self._cap = 2 * math.ceil(K * rank / n_sample) + 64 + max(BLOCK, n_sample)
 
     def _run(self, x: np.ndarray, out: np.ndarray) -> None:
-        status = _skc_encode(
+        status = self._encode(
             x, self._fparams, self._protos, self._iparams, self._fbuf, self._ibuf, out
         )
         if status < 0:
@@ -276,7 +294,7 @@ class SelectiveKanervaCoder(_PrototypeCoder):
     def encode(self, x: np.ndarray) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
         """Active indices of one observation, or ``(indices, values)`` when real-valued."""
         x = as_observation(x, self.low.size)
-        out = np.empty(self.c, dtype=np.int64)
+        out = np.empty(self.c, _I64)
         self._run(x, out)
         if self.real_valued:
             return out, self.values.copy()

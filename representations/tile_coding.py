@@ -35,6 +35,7 @@ from itertools import zip_longest
 import numpy as np
 from numba import types
 
+from ._entry import F64_ANY, I64_ANY, array, entry_point
 from ._tile_kernels import MODE_DENSE, MODE_MODULAR, MODE_TABLE, _tc_encode, _tc_encode_batch
 from ._validation import (
     as_batch,
@@ -58,26 +59,16 @@ _DISPLACEMENTS = {
 _MAX_DENSE = 2**62
 _F64 = np.dtype(np.float64)
 _I64 = np.dtype(np.int64)
-# The one signature every encode uses (x and out in any layout), compiled once on first use:
-# calling its entry point directly skips the dispatcher's type resolution, about 0.2 us of a
-# ~1 us encode. The caller guarantees the types: x and out 1-D float64 and int64 arrays.
+# The one signature every encode calls through its entry point (see ``_entry``).
 _SIGNATURE = (
-    types.Array(types.float64, 1, "A"),
-    types.Array(types.float64, 2, "C"),
-    types.Array(types.int64, 2, "C"),
-    types.Array(types.int64, 1, "C"),
+    F64_ANY,
+    array(types.float64, 2),
+    array(types.int64, 2),
+    array(types.int64, 1),
     types.int64,
     types.int64,
-    types.Array(types.int64, 1, "A"),
+    I64_ANY,
 )
-_entry: list = []
-
-
-def _encode_entry() -> object:
-    """The compiled entry point of ``_tc_encode`` for :data:`_SIGNATURE`."""
-    if not _entry:
-        _entry.append(_tc_encode.compile(_SIGNATURE))
-    return _entry[0]
 
 
 class TileCoder:
@@ -165,7 +156,7 @@ class TileCoder:
                 self._table[:2] = 0
         self.n_active = n
         self._mem = self.memory or 0
-        self._encode = _encode_entry()
+        self._encode = entry_point(_tc_encode, _SIGNATURE)
         disp = _DISPLACEMENTS[offsets](np.arange(d, dtype=np.int64))
         t = np.arange(n, dtype=np.int64)[:, None]
         self._geom = np.ascontiguousarray(

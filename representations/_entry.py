@@ -1,0 +1,35 @@
+"""Compiled entry points of a kernel for one explicit signature, for the online encode path.
+
+Calling a numba dispatcher resolves the argument types on every call (about 0.2 us, a fifth of
+a tile coder's encode). The entry point of one compiled signature skips that: the caller must
+then pass exactly the signature's types (it checks them once, when it validates its arguments).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from numba import types
+
+__all__ = ["F64_ANY", "I64_ANY", "array", "entry_point"]
+
+_ENTRIES: dict[tuple, Callable] = {}
+
+
+def array(dtype: object, ndim: int, readonly: bool = False) -> types.Array:
+    """The numba type of a C-contiguous array of ``dtype`` (a numba scalar type)."""
+    return types.Array(dtype, ndim, "C", readonly=readonly)
+
+
+F64_ANY = types.Array(types.float64, 1, "A")
+"""A 1-D float64 array in any layout (an observation, possibly a strided view)."""
+I64_ANY = types.Array(types.int64, 1, "A")
+"""A 1-D int64 array in any layout (an output buffer)."""
+
+
+def entry_point(kernel: object, signature: tuple) -> Callable:
+    """The entry point of ``kernel`` compiled (or loaded from cache) for ``signature``."""
+    key = (kernel, signature)
+    if key not in _ENTRIES:
+        _ENTRIES[key] = kernel.compile(signature)
+    return _ENTRIES[key]
