@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-__all__ = ["STEP_BUDGET_MS", "TABLE1"]
+__all__ = ["STEP_BUDGET_MS", "TABLE1", "TABLE1_MIN_RATIO", "TABLE1_TARGETS"]
 
 STEP_BUDGET_MS = 100.0
 """The paper's real-time budget for one step (its section V, after Farrell & Weir)."""
@@ -17,3 +17,10 @@ TABLE1: dict[tuple[str, int], tuple[int, int]] = {
 }
 """Table I: (mean, std) over runs of the most features computable within 100 ms, one core,
 keyed by (representation, dims)."""
+
+TABLE1_TARGETS: dict[str, str] = {"skc": "x paper", "tc": "memory-bound"}
+"""What Table I should show for each coder here: SKC at least :data:`TABLE1_MIN_RATIO` times the
+paper's feature count; tile coding bounded by memory, not time (its step does not grow)."""
+
+TABLE1_MIN_RATIO = 1000.0
+"""The least ratio of our SKC's Table I to the paper's."""
