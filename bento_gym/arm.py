@@ -1,8 +1,9 @@
 """Constants of the simulated Bento Arm: the MJCF file, servo specifications, task layout.
 
-Every number names its source: [EM] the ROBOTIS e-manual, [RNG]/[KIN] the lab's
-brachIOplexus utilities, [EST] an estimate (placeholder for proper system identification).
-The MJCF (``assets/bento_arm.xml``) holds the geometry and the actuator gains.
+Every number names its source: [RNG]/[KIN] the lab's brachIOplexus utilities, [EST] an estimate
+(placeholder for proper system identification). The MJCF (``assets/bento_arm.xml``) holds the
+geometry and the actuator gains; the servos' own facts are in :mod:`bento_gym.servos` (``SERVOS``,
+``ServoSpec``, ``TICK`` and ``VELOCITY_UNIT`` are re-exported here).
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from bento_gym.servos import JOINT_SERVOS, TICK, VELOCITY_UNIT, ServoSpec
 from bento_gym.signals import JOINT_RANGES, JOINTS
 
 __all__ = [
@@ -42,46 +44,9 @@ MODEL_VERSION: str = "bento-arm-sim-4"
 # timestep times FRAME_SKIP substeps (a test checks the two agree).
 FRAME_SKIP: int = 10
 CONTROL_HZ: int = 30
-TICK: float = 2.0 * np.pi / 4096.0  # 12-bit absolute encoder [EM]
-VELOCITY_UNIT: float = 0.114 * 2.0 * np.pi / 60.0  # Present Speed: 0.114 rpm per unit [EM]
-
-
-@dataclass(frozen=True)
-class ServoSpec:
-    """Datasheet and thermal constants of one Dynamixel servo at 12 V.
-
-    The no-load speed, the velocity reading's bound, is in :data:`bento_gym.signals.SIGNAL_BOUNDS`.
-
-    Attributes:
-        model: Servo model name.
-        stall_torque: Stall torque, N m [EM].
-        stall_current: Stall current, A [EM].
-        r_winding_case: Thermal resistance winding to case, K/W [EST].
-        r_case_ambient: Thermal resistance case to ambient, K/W [EST].
-        tau_winding: Thermal time constant of the winding, s [EST].
-        tau_case: Thermal time constant of the case, s [EST].
-    """
-
-    model: str
-    stall_torque: float
-    stall_current: float
-    r_winding_case: float
-    r_case_ambient: float
-    tau_winding: float
-    tau_case: float
-
-    @property
-    def winding_resistance(self) -> float:
-        """Winding resistance, ohm: 12 V over the stall current."""
-        return 12.0 / self.stall_current
-
-
-_MX28 = ServoSpec("MX-28", 2.5, 1.4, 4.0, 14.0, 25.0, 600.0)
-_MX64 = ServoSpec("MX-64", 6.0, 4.1, 3.0, 11.0, 30.0, 700.0)
-_MX106 = ServoSpec("MX-106", 8.4, 5.2, 2.5, 9.0, 35.0, 800.0)
 
 # Servo per joint, in bento_gym.signals.JOINTS order (bill of materials).
-SERVOS: tuple[ServoSpec, ...] = (_MX64, _MX106, _MX28, _MX28, _MX28)
+SERVOS: tuple[ServoSpec, ...] = tuple(JOINT_SERVOS[joint] for joint in JOINTS)
 
 # The task layout (the lab's is not published) [EST]. Joint order: shoulder, elbow,
 # wrist rotation, wrist flexion, gripper. The start pose is at the pick-up end of the

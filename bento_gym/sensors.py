@@ -15,16 +15,20 @@ from collections.abc import Sequence
 import numba
 import numpy as np
 
-from bento_gym.arm import TICK, VELOCITY_UNIT, ServoSpec
+from bento_gym.jit import CACHE
+from bento_gym.servos import (
+    LOAD_COUNTS,
+    LOAD_UNIT,
+    SUPPLY_VOLTAGE,
+    TICK,
+    VELOCITY_UNIT,
+    VOLTAGE_COUNTS,
+    ServoSpec,
+)
+from bento_gym.signals import QUANTITIES
 
-__all__ = ["LOAD_UNIT", "VOLTAGE_UNIT", "ServoSensors"]
+__all__ = ["ServoSensors", "read_servos"]
 
-_LOAD_COUNTS = 1000.0  # Present Load: ~0.1 % of maximum torque per count [EM]
-_VOLTAGE_COUNTS = 10.0  # Present Voltage: 0.1 V per unit [EM]
-LOAD_UNIT: float = 1.0 / _LOAD_COUNTS
-VOLTAGE_UNIT: float = 1.0 / _VOLTAGE_COUNTS
-
-SUPPLY_VOLTAGE = 12.0  # nominal supply [EM]
 SUPPLY_RESISTANCE = 0.15  # ohm, supply and harness shared by all servos [EST]
 LEAD_RESISTANCE = 0.05  # ohm, each servo's own lead [EST]
 IDLE_CURRENT = 0.1  # A per servo: standby current of the electronics [EM]
@@ -39,6 +43,23 @@ VELOCITY_NOISE = 1.0 * VELOCITY_UNIT
 LOAD_NOISE = 3.0 * LOAD_UNIT
 VOLTAGE_NOISE = 0.03
 TEMPERATURE_NOISE = 0.05
+
+# Columns of a reading (and of its noise draws), in bento_gym.signals.QUANTITIES order.
+_POSITION, _VELOCITY, _LOAD, _TEMPERATURE, _VOLTAGE = (
+    QUANTITIES.index(q) for q in ("position", "velocity", "load", "temperature", "voltage")
+)
+N_QUANTITIES = len(QUANTITIES)
+# Rows of the kernel's per-servo parameters (one column per servo): force limit (N m), stall
+# current (A), stall torque (N m), winding resistance (ohm), thermal resistances winding-case
+# and case-ambient (K/W), heat capacities of winding and case (J/K).
+_PARAM_ROWS = (
+    _FORCE_LIMIT, _STALL_CURRENT, _STALL_TORQUE, _RESISTANCE, _R_WINDING_CASE,
+    _R_CASE_AMBIENT, _C_WINDING, _C_CASE,
+) = range(8)  # fmt: skip
+N_PARAM_ROWS = len(_PARAM_ROWS)
+# Rows of the thermal state: winding and case temperature (deg C), current (A).
+_STATE_ROWS = _WINDING, _CASE, _CURRENT = range(3)
+N_STATE_ROWS = len(_STATE_ROWS)
 
 
 class ServoSensors:
@@ -70,49 +91,47 @@ class ServoSensors:
         self.noise = float(noise)
         if len(force_limits) != len(servos):
             raise ValueError(f"force_limits must have one value per servo ({len(servos)})")
-        # The kernel's parameters, one column per servo. Rows: force limit, stall current, stall
-        # torque, winding resistance, R winding-case, R case-ambient, C winding, C case, then
-        # the noise scale of position, velocity, load, temperature, voltage, then dt, ambient.
+        self.dt = float(dt)
         n = len(servos)
-        noise_sd = [POSITION_NOISE, VELOCITY_NOISE, LOAD_NOISE, TEMPERATURE_NOISE, VOLTAGE_NOISE]
-        self._params = np.array(
-            [
-                np.asarray(force_limits, dtype=np.float64),
-                [s.stall_current for s in servos],
-                [s.stall_torque for s in servos],
-                [s.winding_resistance for s in servos],
-                [s.r_winding_case for s in servos],
-                [s.r_case_ambient for s in servos],
-                [s.tau_winding / s.r_winding_case for s in servos],
-                [s.tau_case / s.r_case_ambient for s in servos],
-                *([self.noise * sd] * n for sd in noise_sd),
-                [float(dt)] * n,
-                [self.ambient] * n,
-            ]
-        )
-        # Rows: winding temperature, case temperature (deg C), current (A).
-        self.state = np.zeros((3, n))
+        self._params = np.empty((N_PARAM_ROWS, n))
+        self._params[_FORCE_LIMIT] = np.asarray(force_limits, dtype=np.float64)
+        self._params[_STALL_CURRENT] = [s.stall_current for s in servos]
+        self._params[_STALL_TORQUE] = [s.stall_torque for s in servos]
+        self._params[_RESISTANCE] = [s.winding_resistance for s in servos]
+        self._params[_R_WINDING_CASE] = [s.r_winding_case for s in servos]
+        self._params[_R_CASE_AMBIENT] = [s.r_case_ambient for s in servos]
+        self._params[_C_WINDING] = [s.tau_winding / s.r_winding_case for s in servos]
+        self._params[_C_CASE] = [s.tau_case / s.r_case_ambient for s in servos]
+        # Noise standard deviation of each column of a reading.
+        self._noise_sd = np.empty(N_QUANTITIES)
+        self._noise_sd[_POSITION] = self.noise * POSITION_NOISE
+        self._noise_sd[_VELOCITY] = self.noise * VELOCITY_NOISE
+        self._noise_sd[_LOAD] = self.noise * LOAD_NOISE
+        self._noise_sd[_TEMPERATURE] = self.noise * TEMPERATURE_NOISE
+        self._noise_sd[_VOLTAGE] = self.noise * VOLTAGE_NOISE
+        self.state = np.zeros((N_STATE_ROWS, n))
         self.reset()
 
     @property
     def winding(self) -> np.ndarray:
         """Winding temperatures, deg C."""
-        return self.state[0]
+        return self.state[_WINDING]
 
     @property
     def case(self) -> np.ndarray:
         """Case temperatures, deg C (what the servo reports, in whole degrees)."""
-        return self.state[1]
+        return self.state[_CASE]
 
     @property
     def current(self) -> np.ndarray:
         """Currents drawn at the last reading, A."""
-        return self.state[2]
+        return self.state[_CURRENT]
 
     def reset(self) -> None:
         """Cool every servo to ambient."""
-        self.state[:2] = self.ambient
-        self.state[2] = 0.0
+        self.state[_WINDING] = self.ambient
+        self.state[_CASE] = self.ambient
+        self.state[_CURRENT] = 0.0
 
     def read(
         self,
@@ -135,38 +154,57 @@ class ServoSensors:
             ``out``.
         """
         n = self.state.shape[1]
-        if out.shape != (n, 5) or len(qpos) < n or len(qvel) < n or len(force) != n:
-            raise ValueError(f"read: qpos, qvel need >= {n} entries, force {n}, out ({n}, 5)")
-        _read(qpos, qvel, force, rng.standard_normal((n, 5)), self._params, self.state, out)
+        if out.shape != (n, N_QUANTITIES) or len(qpos) < n or len(qvel) < n or len(force) != n:
+            raise ValueError(
+                f"read: qpos, qvel need >= {n} entries, force {n}, out ({n}, {N_QUANTITIES})"
+            )
+        noise = rng.standard_normal((n, N_QUANTITIES))
+        read_servos(
+            qpos,
+            qvel,
+            force,
+            noise,
+            self._noise_sd,
+            self._params,
+            self.dt,
+            self.ambient,
+            self.state,
+            out,
+        )
         return out
 
 
-# Numba's cache ignores NUMBA_BOUNDSCHECK: never load unchecked code when checks are asked for.
-@numba.njit(cache=not numba.config.BOUNDSCHECK, nogil=True)
-def _read(qpos, qvel, force, noise, params, state, out):
+@numba.njit(cache=CACHE, nogil=True)
+def read_servos(qpos, qvel, force, noise, noise_sd, params, dt, ambient, state, out):
+    """The kernel of :meth:`ServoSensors.read` (no checks): also callable from other kernels.
+
+    ``noise`` holds standard normal draws shaped like ``out``; ``noise_sd`` the standard
+    deviation of each column; ``params`` and ``state`` the rows named in this module.
+    """
     n = state.shape[1]
-    dt = params[13, 0]
-    ambient = params[14, 0]
     total = IDLE_CURRENT * n
     for i in range(n):
         # Current follows torque (I = I_stall tau / tau_stall); copper loss heats the winding.
-        current = params[1, i] * abs(force[i]) / params[2, i]
-        state[2, i] = current
+        current = params[_STALL_CURRENT, i] * abs(force[i]) / params[_STALL_TORQUE, i]
+        state[_CURRENT, i] = current
         total += current
-        flow = (state[0, i] - state[1, i]) / params[4, i]
-        state[0, i] += dt * (current * current * params[3, i] - flow) / params[6, i]
-        loss = (state[1, i] - ambient) / params[5, i]
-        state[1, i] += dt * (flow + ELECTRONICS_HEAT - loss) / params[7, i]
+        flow = (state[_WINDING, i] - state[_CASE, i]) / params[_R_WINDING_CASE, i]
+        heat = current * current * params[_RESISTANCE, i]
+        state[_WINDING, i] += dt * (heat - flow) / params[_C_WINDING, i]
+        loss = (state[_CASE, i] - ambient) / params[_R_CASE_AMBIENT, i]
+        state[_CASE, i] += dt * (flow + ELECTRONICS_HEAT - loss) / params[_C_CASE, i]
     bus = SUPPLY_VOLTAGE - SUPPLY_RESISTANCE * total
     for i in range(n):
-        position = qpos[i] + params[8, i] * noise[i, 0]
-        velocity = qvel[i] + params[9, i] * noise[i, 1]
-        load = min(max(force[i] / params[0, i] + params[10, i] * noise[i, 2], -1.0), 1.0)
-        volts = bus - LEAD_RESISTANCE * state[2, i] + params[12, i] * noise[i, 4]
+        position = qpos[i] + noise_sd[_POSITION] * noise[i, _POSITION]
+        velocity = qvel[i] + noise_sd[_VELOCITY] * noise[i, _VELOCITY]
+        load = force[i] / params[_FORCE_LIMIT, i] + noise_sd[_LOAD] * noise[i, _LOAD]
+        load = min(max(load, -1.0), 1.0)
+        temperature = state[_CASE, i] + noise_sd[_TEMPERATURE] * noise[i, _TEMPERATURE]
+        volts = bus - LEAD_RESISTANCE * state[_CURRENT, i] + noise_sd[_VOLTAGE] * noise[i, _VOLTAGE]
         # Whole units (+ 0.0 turns -0.0 into 0.0); load and voltage divide by their integer
         # counts per unit, so a reading is the float nearest its decimal value (11.1 V).
-        out[i, 0] = np.rint(position / TICK) * TICK + 0.0
-        out[i, 1] = np.rint(velocity / VELOCITY_UNIT) * VELOCITY_UNIT + 0.0
-        out[i, 2] = np.rint(load * _LOAD_COUNTS) / _LOAD_COUNTS + 0.0
-        out[i, 3] = np.rint(state[1, i] + params[11, i] * noise[i, 3]) + 0.0
-        out[i, 4] = np.rint(volts * _VOLTAGE_COUNTS) / _VOLTAGE_COUNTS + 0.0
+        out[i, _POSITION] = np.rint(position / TICK) * TICK + 0.0
+        out[i, _VELOCITY] = np.rint(velocity / VELOCITY_UNIT) * VELOCITY_UNIT + 0.0
+        out[i, _LOAD] = np.rint(load * LOAD_COUNTS) / LOAD_COUNTS + 0.0
+        out[i, _TEMPERATURE] = np.rint(temperature) + 0.0
+        out[i, _VOLTAGE] = np.rint(volts * VOLTAGE_COUNTS) / VOLTAGE_COUNTS + 0.0

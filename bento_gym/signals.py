@@ -6,10 +6,11 @@ are those of section IV of Travnik & Pilarski (ICORR 2017).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 
 import numpy as np
+
+from bento_gym.servos import JOINT_SERVOS, OPERATING_TEMPERATURE, OPERATING_VOLTAGE, TICK
 
 __all__ = [
     "JOINTS",
@@ -46,20 +47,12 @@ _RANGE_TICKS: dict[str, tuple[int, int]] = {
     "wrist_flexion": (790, 3328),
     "gripper": (1928, 2800),
 }
-# No-load speed at 12 V, rpm [ROBOTIS e-manual]: MX-64 shoulder, MX-106 elbow, MX-28 others.
-_NO_LOAD_RPM: dict[str, float] = {
-    "shoulder": 63.0,
-    "elbow": 45.0,
-    "wrist_rotation": 55.0,
-    "wrist_flexion": 55.0,
-    "gripper": 55.0,
-}
 # Margin beyond a joint's range: soft joint limits, encoder noise and quantisation.
 _POSITION_MARGIN = 0.05
 
 
 def _tick_to_rad(tick: int) -> float:
-    return (tick - 2048) * 2.0 * math.pi / 4096.0
+    return (tick - 2048) * TICK
 
 
 JOINT_RANGES: dict[str, tuple[float, float]] = {
@@ -73,13 +66,13 @@ def _bounds(joint: str, quantity: str) -> tuple[float, float]:
         lo, hi = JOINT_RANGES[joint]
         return lo - _POSITION_MARGIN, hi + _POSITION_MARGIN
     if quantity == "velocity":  # a servo cannot drive faster than its no-load speed
-        speed = _NO_LOAD_RPM[joint] * 2.0 * math.pi / 60.0
+        speed = JOINT_SERVOS[joint].no_load_speed
         return -speed, speed
     if quantity == "load":  # signed fraction of maximum torque
         return -1.0, 1.0
-    if quantity == "temperature":  # operating range, deg C [ROBOTIS e-manual]
-        return -5.0, 80.0
-    return 10.0, 14.8  # operating voltage range, V [ROBOTIS e-manual]
+    if quantity == "temperature":
+        return OPERATING_TEMPERATURE
+    return OPERATING_VOLTAGE
 
 
 SIGNAL_BOUNDS: dict[str, tuple[float, float]] = {

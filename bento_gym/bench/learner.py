@@ -25,6 +25,7 @@ import time
 import numba
 import numpy as np
 
+from bento_gym.jit import CACHE
 from bento_gym.timing import one_core, sample_ns, summarize_ns
 
 from .workloads import GAMMA, LAMBDA
@@ -38,7 +39,7 @@ TARGET_US = 3.0
 """DESIGN.md: a learner step at 10^6 features with 32 active takes at most 3 us."""
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=CACHE)
 def _dense_step(theta, e, x, x_next, next_idx, next_val, scal, c, gamma):
     """Plain dense true online TD(lambda); ``scal`` = [v_old, gamma_cur, alpha, lam]."""
     for j in range(next_idx.shape[0]):

@@ -3,7 +3,7 @@
 import numpy as np
 
 from bento_gym import sensors as S
-from bento_gym.arm import TICK, VELOCITY_UNIT
+from bento_gym.servos import SUPPLY_VOLTAGE, TICK, VELOCITY_UNIT
 
 
 def read_reference(
@@ -13,7 +13,7 @@ def read_reference(
     n = len(servos)
     stall_current = np.array([s.stall_current for s in servos])
     stall_torque = np.array([s.stall_torque for s in servos])
-    resistance = np.array([12.0 / s.stall_current for s in servos])
+    resistance = np.array([SUPPLY_VOLTAGE / s.stall_current for s in servos])
     r_wc = np.array([s.r_winding_case for s in servos])
     r_ca = np.array([s.r_case_ambient for s in servos])
     c_w = np.array([s.tau_winding for s in servos]) / r_wc

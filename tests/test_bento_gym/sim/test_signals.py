@@ -1,4 +1,10 @@
+import numpy as np
+import pytest
+
 from bento_gym import SENSOR_SUBSETS, SIGNALS
+from bento_gym.arm import SERVOS
+from bento_gym.servos import JOINT_SERVOS
+from bento_gym.signals import JOINTS, SIGNAL_BOUNDS
 
 
 def test_twenty_five_unique_signals():
@@ -53,3 +59,13 @@ def test_resolve_sensors():
         resolve_sensors([1, 2])
     with pytest.raises(ValueError, match=r"'elbow'.*valid subsets"):
         resolve_sensors("elbow")
+
+
+def test_velocity_bounds_are_the_servos_no_load_speeds():
+    assert [s.model for s in SERVOS] == ["MX-64", "MX-106", "MX-28", "MX-28", "MX-28"]
+    assert SERVOS == tuple(JOINT_SERVOS[j] for j in JOINTS)
+    for joint, servo in zip(JOINTS, SERVOS, strict=True):
+        rpm_to_rad_s = 2.0 * np.pi / 60.0
+        assert SIGNAL_BOUNDS[f"{joint}_velocity"] == pytest.approx(
+            (-servo.no_load_rpm * rpm_to_rad_s, servo.no_load_rpm * rpm_to_rad_s), rel=1e-15
+        )
