@@ -127,6 +127,14 @@ class ServoSensors:
         """Currents drawn at the last reading, A."""
         return self.state[_CURRENT]
 
+    def kernel_args(self) -> tuple[np.ndarray, np.ndarray, float, float, np.ndarray]:
+        """The model's own arguments of :func:`read_servos`, the ones after ``noise``.
+
+        For callers that fuse a reading into a kernel of their own: ``(noise_sd, params, dt,
+        ambient, state)``; the arrays are the model's, so :meth:`reset` acts on them.
+        """
+        return self._noise_sd, self._params, self.dt, self.ambient, self.state
+
     def reset(self) -> None:
         """Cool every servo to ambient."""
         self.state[_WINDING] = self.ambient
@@ -159,27 +167,17 @@ class ServoSensors:
                 f"read: qpos, qvel need >= {n} entries, force {n}, out ({n}, {N_QUANTITIES})"
             )
         noise = rng.standard_normal((n, N_QUANTITIES))
-        read_servos(
-            qpos,
-            qvel,
-            force,
-            noise,
-            self._noise_sd,
-            self._params,
-            self.dt,
-            self.ambient,
-            self.state,
-            out,
-        )
+        read_servos(qpos, qvel, force, noise, *self.kernel_args(), out)
         return out
 
 
 @numba.njit(cache=CACHE, nogil=True)
 def read_servos(qpos, qvel, force, noise, noise_sd, params, dt, ambient, state, out):
-    """The kernel of :meth:`ServoSensors.read` (no checks): also callable from other kernels.
+    """The kernel of :meth:`ServoSensors.read`, without its checks; callable from other kernels.
 
-    ``noise`` holds standard normal draws shaped like ``out``; ``noise_sd`` the standard
-    deviation of each column; ``params`` and ``state`` the rows named in this module.
+    ``noise`` holds standard normal draws shaped like ``out``; the arguments after it are
+    :meth:`ServoSensors.kernel_args` (``params`` and ``state`` have the rows named in this
+    module).
     """
     n = state.shape[1]
     total = IDLE_CURRENT * n

@@ -59,6 +59,15 @@ def evaluate(result: dict) -> list[dict]:
                 "simulated stream, x real time", simulation["speed_x"], simulation["target_x"], True
             )
         )
+        if "outside_share" in simulation:
+            out.append(
+                _target(
+                    "simulated stream, share of time outside mj_step",
+                    simulation["outside_share"],
+                    simulation["outside_target"],
+                    False,
+                )
+            )
     return out
 
 

@@ -14,13 +14,15 @@ from collections.abc import Sequence
 from typing import Any, ClassVar
 
 import mujoco
+import numba
 import numpy as np
 from gymnasium import spaces
 from gymnasium.envs.mujoco.mujoco_env import MujocoEnv
 from gymnasium.utils import EzPickle
 
 from bento_gym.arm import BIN_SHOULDER, FRAME_SKIP, HOME, MODEL_PATH, OBJECTS, SERVOS
-from bento_gym.sensors import ServoSensors
+from bento_gym.jit import CACHE
+from bento_gym.sensors import ServoSensors, read_servos
 from bento_gym.signals import JOINTS, SIGNALS, resolve_sensors, signal_bounds
 
 __all__ = ["PHASES", "SortingEnv", "session_objects"]
@@ -44,6 +46,67 @@ def _bin_frame(body) -> tuple[np.ndarray, float, np.ndarray]:
     yaw = 2.0 * np.arctan2(body.quat[3], body.quat[0])
     to_bin = np.array([[np.cos(yaw), np.sin(yaw)], [-np.sin(yaw), np.cos(yaw)]])
     return body.pos[:2].copy(), float(body.pos[2]), to_bin
+
+
+@numba.njit(cache=CACHE, nogil=True)
+def _command(action, centre, half, ctrl):
+    """Write the goal positions of a normalised action (clipped to [-1, 1]) into ``ctrl``.
+
+    Returns False, writing nothing, when an entry of ``action`` is not finite.
+    """
+    for i in range(action.shape[0]):
+        if not np.isfinite(action[i]):
+            return False
+    for i in range(action.shape[0]):
+        ctrl[i] = centre[i] + half[i] * min(max(np.float64(action[i]), -1.0), 1.0)
+    return True
+
+
+@numba.njit(cache=CACHE, nogil=True)
+def _max_abs(x, start, stop, offset):
+    """The largest ``|x[start + i] - offset[i]|`` below ``stop``; NaN if one of them is NaN."""
+    top = 0.0
+    for i in range(start, stop):
+        a = abs(x[i] - offset[i - start])
+        if a != a:
+            return a
+        top = max(top, a)
+    return top
+
+
+@numba.njit(cache=CACHE, nogil=True)
+def _observe(
+    qpos, qvel, force, sensordata, noise, sensor_args, readings, select, low, high, touch,
+    obj_qpos, obj_qvel, home,
+):  # fmt: skip
+    """Read the servos into ``readings``, then measure, in one pass, what the step returns.
+
+    Returns:
+        The observation (the ``select``-ed signals clipped to ``[low, high]``, a new array),
+        whether both pads touch the object, the object's height, its largest speed along x, y,
+        z, the arm's largest joint offset from ``home`` and its largest joint speed.
+    """
+    noise_sd, params, dt, ambient, state = sensor_args
+    read_servos(qpos, qvel, force, noise, noise_sd, params, dt, ambient, state, readings)
+    signals = readings.reshape(readings.size)
+    obs = np.empty(select.shape[0])
+    for k in range(select.shape[0]):
+        v = signals[select[k]]  # clipped as np.maximum / np.minimum would (NaN stays NaN)
+        if v < low[k]:
+            v = low[k]
+        elif v > high[k]:
+            v = high[k]
+        obs[k] = v
+    n = home.shape[0]
+    touching = sensordata[touch[0]] > 0.0 and sensordata[touch[1]] > 0.0
+    return (
+        obs,
+        touching,
+        qpos[obj_qpos + 2],
+        _max_abs(qvel, obj_qvel, obj_qvel + 3, np.zeros(3)),
+        _max_abs(qpos, 0, n, home),
+        _max_abs(qvel, 0, n, np.zeros(n)),
+    )
 
 
 _DEFAULT_CAMERA = {
@@ -160,6 +223,12 @@ class SortingEnv(MujocoEnv, EzPickle):
         self._scratch = mujoco.MjData(m)
         self._readings = np.zeros((len(JOINTS), 5))
         self._signals = self._readings.reshape(-1)  # a view in SIGNALS order
+        d = self.data  # views into MjData, which lives as long as the env
+        self._ctrl, self._qpos, self._qvel = d.ctrl, d.qpos, d.qvel
+        self._force, self._sensordata = d.actuator_force, d.sensordata
+        self._touch_adr = np.array(self._touch, dtype=np.int64)
+        self._noise = np.empty_like(self._readings)
+        self._sensor_args = self._sensors.kernel_args()
         self._objects: list[str] = []
         self._steps = 0
         self.time = 0.0
@@ -186,11 +255,6 @@ class SortingEnv(MujocoEnv, EzPickle):
         d.qpos[self._object_qpos : self._object_qpos + 7] = self._object_start
         d.qvel[self._object_qvel : self._object_qvel + 6] = 0.0
 
-    def _pads_touching(self) -> bool:
-        # Touch sensors on both pads (pads collide with the object only, see the MJCF).
-        data = self.data.sensordata
-        return data[self._touch[0]] > 0.0 and data[self._touch[1]] > 0.0
-
     def _landing_bin(self, xyz: np.ndarray) -> str:
         for name, (centre, floor, to_bin) in self._bins.items():
             inside = np.abs(to_bin @ (xyz[:2] - centre)).max() <= _BIN_HALF_WIDTH
@@ -199,27 +263,28 @@ class SortingEnv(MujocoEnv, EzPickle):
         return "none"
 
     def _advance_phase(self) -> bool:
-        """Move the trial's phase on from what the object does; True when the trial ended."""
-        d = self.data
+        """Move the trial's phase on from what the object does; True when the trial ended.
+
+        Reads the physics through what :meth:`_observe` measured of it.
+        """
+        # Touch sensors on both pads (pads collide with the object only, see the MJCF).
+        touching, height, speed, home_offset, joint_speed = self._measured
         if self.phase == _REACH:
-            if self._pads_touching():
+            if touching:
                 self.phase = _GRASP
         elif self.phase == _GRASP:
-            lift = d.qpos[self._object_qpos + 2] - self._object_start[2]
-            if lift > _LIFTED and self._pads_touching():
+            if height - self._object_start[2] > _LIFTED and touching:
                 self.phase = _CARRY
         elif self.phase == _CARRY:
-            if not self._pads_touching():
+            if not touching:
                 self.phase = _RELEASE
         elif self.phase == _RELEASE:
-            speed = np.abs(d.qvel[self._object_qvel : self._object_qvel + 3]).max()
             if speed < _AT_REST:
-                self.landed = self._landing_bin(d.qpos[self._object_qpos : self._object_qpos + 3])
+                xyz = self._qpos[self._object_qpos : self._object_qpos + 3]
+                self.landed = self._landing_bin(xyz)
                 self.phase = _RETURN
-        else:
-            home = np.abs(d.qpos[:5] - HOME).max() < _HOME_TOLERANCE
-            if home and np.abs(d.qvel[:5]).max() < _HOME_SPEED:
-                return True
+        elif home_offset < _HOME_TOLERANCE and joint_speed < _HOME_SPEED:
+            return True
         return self.time - self.trial_start > self.trial_timeout
 
     # -- gymnasium API -------------------------------------------------------------------
@@ -237,44 +302,46 @@ class SortingEnv(MujocoEnv, EzPickle):
         self._start_trial(0)
         self._next_trial = False
         self._ended = False
-        self._read_sensors()
-        return self._get_obs()
+        return self._observe()
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """Send the five goal positions, simulate 1/30 s, read the sensors."""
-        action = np.asarray(action, dtype=np.float64)
+        if not (isinstance(action, np.ndarray) and action.dtype.char in "fd"):
+            action = np.asarray(action, dtype=np.float64)
         if action.shape != (5,):
             raise ValueError(f"action must have shape (5,), got {action.shape}")
-        if not np.isfinite(action).all():
+        # Clipped to [-1, 1] and written into ctrl, or nothing written if not finite.
+        if not _command(action, self._goal_centre, self._goal_half, self._ctrl):
             raise ValueError(f"action must be finite, got {action}")
         if self._ended:
             raise RuntimeError("the session has ended (truncated): call reset() first")
         if self._next_trial:
             self._start_trial(self.trial + 1)
             self._next_trial = False
-        self.data.ctrl[:] = self._goal_centre + self._goal_half * np.minimum(
-            np.maximum(action, -1.0), 1.0
-        )
         mujoco.mj_step(self.model, self.data, nstep=self.frame_skip)
         self._steps += 1
         self.time = self._steps * self._dt
+        obs = self._observe()
         ended = self._advance_phase()
         truncated = ended and self.trial == self.n_trials - 1
         self._next_trial = ended and not truncated
         self._ended = truncated
-        self._read_sensors()
         if self.render_mode == "human":
             self.render()
-        return self._get_obs(), 0.0, False, truncated, self._get_info()
+        return obs, 0.0, False, truncated, self._get_info()
 
-    def _read_sensors(self) -> None:
-        d = self.data
-        self._sensors.read(d.qpos, d.qvel, d.actuator_force, self.np_random, self._readings)
+    def _observe(self) -> np.ndarray:
+        """Read the sensors; return the observation and keep what the phase logic needs.
 
-    def _get_obs(self) -> np.ndarray:
-        obs = self._signals[self._select]
-        np.maximum(obs, self._obs_low, out=obs)
-        return np.minimum(obs, self._obs_high, out=obs)
+        Does what ``ServoSensors.read`` does (same noise draws), fused with the observation.
+        """
+        self.np_random.standard_normal(out=self._noise)
+        obs, *self._measured = _observe(
+            self._qpos, self._qvel, self._force, self._sensordata, self._noise, self._sensor_args,
+            self._readings, self._select, self._obs_low, self._obs_high, self._touch_adr,
+            self._object_qpos, self._object_qvel, HOME,
+        )  # fmt: skip
+        return obs
 
     def _get_info(self) -> dict[str, Any]:
         return {

@@ -341,7 +341,12 @@ def test_targets_compare_each_measurement_with_its_goal():
             ]
         },
         "learner": {"target": {"n_features": 10**6, "active": 32, "limit_us": 3.0}},
-        "simulation": {"speed_x": 150.0, "target_x": 100.0},
+        "simulation": {
+            "speed_x": 150.0,
+            "target_x": 100.0,
+            "outside_share": 0.2,
+            "outside_target": 0.15,
+        },
     }
     met = {t["target"]: t["met"] for t in targets.evaluate(result)}
     assert met == {
@@ -353,5 +358,6 @@ def test_targets_compare_each_measurement_with_its_goal():
         "x encode median us": True,
         "x vs p speed-up": False,
         "simulated stream, x real time": True,
+        "simulated stream, share of time outside mj_step": False,
     }  # no learner median (a quick run) and no peer result: those targets are left out
     assert "MISSED" in targets.report(targets.evaluate(result))
