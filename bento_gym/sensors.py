@@ -49,17 +49,18 @@ _POSITION, _VELOCITY, _LOAD, _TEMPERATURE, _VOLTAGE = (
     QUANTITIES.index(q) for q in ("position", "velocity", "load", "temperature", "voltage")
 )
 N_QUANTITIES = len(QUANTITIES)
-# Rows of the kernel's per-servo parameters (one column per servo): force limit (N m), stall
-# current (A), stall torque (N m), winding resistance (ohm), thermal resistances winding-case
-# and case-ambient (K/W), heat capacities of winding and case (J/K).
-_PARAM_ROWS = (
-    _FORCE_LIMIT, _STALL_CURRENT, _STALL_TORQUE, _RESISTANCE, _R_WINDING_CASE,
-    _R_CASE_AMBIENT, _C_WINDING, _C_CASE,
-) = range(8)  # fmt: skip
-N_PARAM_ROWS = len(_PARAM_ROWS)
-# Rows of the thermal state: winding and case temperature (deg C), current (A).
-_STATE_ROWS = _WINDING, _CASE, _CURRENT = range(3)
-N_STATE_ROWS = len(_STATE_ROWS)
+# Rows of the kernel's table, one column per servo (one array: a kernel call passes it at once).
+# Parameters: force limit (N m), stall current (A), stall torque (N m), winding resistance
+# (ohm), thermal resistances winding-case and case-ambient (K/W), heat capacities of winding and
+# case (J/K); the noise standard deviation of each quantity, dt (s) and ambient (deg C), the same
+# in every column. Then the state: winding and case temperature (deg C), current (A).
+_ROWS = (
+    _FORCE_LIMIT, _STALL_CURRENT, _STALL_TORQUE, _RESISTANCE, _R_WINDING_CASE, _R_CASE_AMBIENT,
+    _C_WINDING, _C_CASE,
+    _POSITION_SD, _VELOCITY_SD, _LOAD_SD, _TEMPERATURE_SD, _VOLTAGE_SD, _DT, _AMBIENT,
+    _WINDING, _CASE, _CURRENT,
+) = range(18)  # fmt: skip
+N_ROWS = len(_ROWS)
 
 
 class ServoSensors:
@@ -93,53 +94,55 @@ class ServoSensors:
             raise ValueError(f"force_limits must have one value per servo ({len(servos)})")
         self.dt = float(dt)
         n = len(servos)
-        self._params = np.empty((N_PARAM_ROWS, n))
-        self._params[_FORCE_LIMIT] = np.asarray(force_limits, dtype=np.float64)
-        self._params[_STALL_CURRENT] = [s.stall_current for s in servos]
-        self._params[_STALL_TORQUE] = [s.stall_torque for s in servos]
-        self._params[_RESISTANCE] = [s.winding_resistance for s in servos]
-        self._params[_R_WINDING_CASE] = [s.r_winding_case for s in servos]
-        self._params[_R_CASE_AMBIENT] = [s.r_case_ambient for s in servos]
-        self._params[_C_WINDING] = [s.tau_winding / s.r_winding_case for s in servos]
-        self._params[_C_CASE] = [s.tau_case / s.r_case_ambient for s in servos]
-        # Noise standard deviation of each column of a reading.
-        self._noise_sd = np.empty(N_QUANTITIES)
-        self._noise_sd[_POSITION] = self.noise * POSITION_NOISE
-        self._noise_sd[_VELOCITY] = self.noise * VELOCITY_NOISE
-        self._noise_sd[_LOAD] = self.noise * LOAD_NOISE
-        self._noise_sd[_TEMPERATURE] = self.noise * TEMPERATURE_NOISE
-        self._noise_sd[_VOLTAGE] = self.noise * VOLTAGE_NOISE
-        self.state = np.zeros((N_STATE_ROWS, n))
+        table = np.empty((N_ROWS, n))
+        table[_FORCE_LIMIT] = np.asarray(force_limits, dtype=np.float64)
+        table[_STALL_CURRENT] = [s.stall_current for s in servos]
+        table[_STALL_TORQUE] = [s.stall_torque for s in servos]
+        table[_RESISTANCE] = [s.winding_resistance for s in servos]
+        table[_R_WINDING_CASE] = [s.r_winding_case for s in servos]
+        table[_R_CASE_AMBIENT] = [s.r_case_ambient for s in servos]
+        table[_C_WINDING] = [s.tau_winding / s.r_winding_case for s in servos]
+        table[_C_CASE] = [s.tau_case / s.r_case_ambient for s in servos]
+        table[_POSITION_SD] = self.noise * POSITION_NOISE
+        table[_VELOCITY_SD] = self.noise * VELOCITY_NOISE
+        table[_LOAD_SD] = self.noise * LOAD_NOISE
+        table[_TEMPERATURE_SD] = self.noise * TEMPERATURE_NOISE
+        table[_VOLTAGE_SD] = self.noise * VOLTAGE_NOISE
+        table[_DT] = self.dt
+        table[_AMBIENT] = self.ambient
+        self._table = table
+        self.state = table[_WINDING : _CURRENT + 1]
+        """The thermal state, a view of the kernel's table: rows winding, case, current."""
         self.reset()
 
     @property
     def winding(self) -> np.ndarray:
         """Winding temperatures, deg C."""
-        return self.state[_WINDING]
+        return self._table[_WINDING]
 
     @property
     def case(self) -> np.ndarray:
         """Case temperatures, deg C (what the servo reports, in whole degrees)."""
-        return self.state[_CASE]
+        return self._table[_CASE]
 
     @property
     def current(self) -> np.ndarray:
         """Currents drawn at the last reading, A."""
-        return self.state[_CURRENT]
+        return self._table[_CURRENT]
 
-    def kernel_args(self) -> tuple[np.ndarray, np.ndarray, float, float, np.ndarray]:
-        """The model's own arguments of :func:`read_servos`, the ones after ``noise``.
+    @property
+    def table(self) -> np.ndarray:
+        """The kernel's table (parameters, then :attr:`state`): ``table`` of :func:`read_servos`.
 
-        For callers that fuse a reading into a kernel of their own: ``(noise_sd, params, dt,
-        ambient, state)``; the arrays are the model's, so :meth:`reset` acts on them.
+        For callers that fuse a reading into a kernel of their own; :meth:`reset` acts on it.
         """
-        return self._noise_sd, self._params, self.dt, self.ambient, self.state
+        return self._table
 
     def reset(self) -> None:
         """Cool every servo to ambient."""
-        self.state[_WINDING] = self.ambient
-        self.state[_CASE] = self.ambient
-        self.state[_CURRENT] = 0.0
+        self._table[_WINDING] = self.ambient
+        self._table[_CASE] = self.ambient
+        self._table[_CURRENT] = 0.0
 
     def read(
         self,
@@ -167,38 +170,40 @@ class ServoSensors:
                 f"read: qpos, qvel need >= {n} entries, force {n}, out ({n}, {N_QUANTITIES})"
             )
         noise = rng.standard_normal((n, N_QUANTITIES))
-        read_servos(qpos, qvel, force, noise, *self.kernel_args(), out)
+        read_servos(qpos, qvel, force, noise, self._table, out)
         return out
 
 
 @numba.njit(cache=CACHE, nogil=True)
-def read_servos(qpos, qvel, force, noise, noise_sd, params, dt, ambient, state, out):
+def read_servos(qpos, qvel, force, noise, table, out):
     """The kernel of :meth:`ServoSensors.read`, without its checks; callable from other kernels.
 
-    ``noise`` holds standard normal draws shaped like ``out``; the arguments after it are
-    :meth:`ServoSensors.kernel_args` (``params`` and ``state`` have the rows named in this
-    module).
+    ``noise`` holds standard normal draws shaped like ``out``; ``table`` is
+    :attr:`ServoSensors.table` (the rows named in this module).
     """
-    n = state.shape[1]
+    n = out.shape[0]
+    dt = table[_DT, 0]
+    ambient = table[_AMBIENT, 0]
     total = IDLE_CURRENT * n
     for i in range(n):
         # Current follows torque (I = I_stall tau / tau_stall); copper loss heats the winding.
-        current = params[_STALL_CURRENT, i] * abs(force[i]) / params[_STALL_TORQUE, i]
-        state[_CURRENT, i] = current
+        current = table[_STALL_CURRENT, i] * abs(force[i]) / table[_STALL_TORQUE, i]
+        table[_CURRENT, i] = current
         total += current
-        flow = (state[_WINDING, i] - state[_CASE, i]) / params[_R_WINDING_CASE, i]
-        heat = current * current * params[_RESISTANCE, i]
-        state[_WINDING, i] += dt * (heat - flow) / params[_C_WINDING, i]
-        loss = (state[_CASE, i] - ambient) / params[_R_CASE_AMBIENT, i]
-        state[_CASE, i] += dt * (flow + ELECTRONICS_HEAT - loss) / params[_C_CASE, i]
+        flow = (table[_WINDING, i] - table[_CASE, i]) / table[_R_WINDING_CASE, i]
+        heat = current * current * table[_RESISTANCE, i]
+        table[_WINDING, i] += dt * (heat - flow) / table[_C_WINDING, i]
+        loss = (table[_CASE, i] - ambient) / table[_R_CASE_AMBIENT, i]
+        table[_CASE, i] += dt * (flow + ELECTRONICS_HEAT - loss) / table[_C_CASE, i]
     bus = SUPPLY_VOLTAGE - SUPPLY_RESISTANCE * total
     for i in range(n):
-        position = qpos[i] + noise_sd[_POSITION] * noise[i, _POSITION]
-        velocity = qvel[i] + noise_sd[_VELOCITY] * noise[i, _VELOCITY]
-        load = force[i] / params[_FORCE_LIMIT, i] + noise_sd[_LOAD] * noise[i, _LOAD]
+        position = qpos[i] + table[_POSITION_SD, i] * noise[i, _POSITION]
+        velocity = qvel[i] + table[_VELOCITY_SD, i] * noise[i, _VELOCITY]
+        load = force[i] / table[_FORCE_LIMIT, i] + table[_LOAD_SD, i] * noise[i, _LOAD]
         load = min(max(load, -1.0), 1.0)
-        temperature = state[_CASE, i] + noise_sd[_TEMPERATURE] * noise[i, _TEMPERATURE]
-        volts = bus - LEAD_RESISTANCE * state[_CURRENT, i] + noise_sd[_VOLTAGE] * noise[i, _VOLTAGE]
+        temperature = table[_CASE, i] + table[_TEMPERATURE_SD, i] * noise[i, _TEMPERATURE]
+        sag = LEAD_RESISTANCE * table[_CURRENT, i]
+        volts = bus - sag + table[_VOLTAGE_SD, i] * noise[i, _VOLTAGE]
         # Whole units (+ 0.0 turns -0.0 into 0.0); load and voltage divide by their integer
         # counts per unit, so a reading is the float nearest its decimal value (11.1 V).
         out[i, _POSITION] = np.rint(position / TICK) * TICK + 0.0

@@ -74,37 +74,44 @@ def _max_abs(x, start, stop, offset):
     return top
 
 
+# Entries of the int array ``index`` of _observe: the pads' touch sensor addresses, the object's
+# first qpos and qvel addresses, then the observed signals' indices.
+_INDEX = _TOUCH_FIXED, _TOUCH_MOVING, _OBJECT_QPOS, _OBJECT_QVEL, _SELECT = range(5)
+
+
 @numba.njit(cache=CACHE, nogil=True)
-def _observe(
-    qpos, qvel, force, sensordata, noise, sensor_args, readings, select, low, high, touch,
-    obj_qpos, obj_qvel, home,
-):  # fmt: skip
-    """Read the servos into ``readings``, then measure, in one pass, what the step returns.
+def _observe(qpos, qvel, force, sensordata, work, table, bounds, index):
+    """Read the servos into ``work[0]`` (noise drawn in ``work[1]``); measure what a step returns.
+
+    ``table`` is the sensors' :attr:`~bento_gym.sensors.ServoSensors.table`, ``bounds`` the
+    observation's (low, high) rows, ``index`` laid out as ``_INDEX``.
 
     Returns:
-        The observation (the ``select``-ed signals clipped to ``[low, high]``, a new array),
-        whether both pads touch the object, the object's height, its largest speed along x, y,
-        z, the arm's largest joint offset from ``home`` and its largest joint speed.
+        The observation (the selected signals clipped to their bounds, a new array), whether
+        both pads touch the object, the object's height, its largest speed along x, y, z, the
+        arm's largest joint offset from ``HOME`` and its largest joint speed.
     """
-    noise_sd, params, dt, ambient, state = sensor_args
-    read_servos(qpos, qvel, force, noise, noise_sd, params, dt, ambient, state, readings)
+    readings = work[0]
+    read_servos(qpos, qvel, force, work[1], table, readings)
     signals = readings.reshape(readings.size)
+    select = index[_SELECT:]
     obs = np.empty(select.shape[0])
     for k in range(select.shape[0]):
         v = signals[select[k]]  # clipped as np.maximum / np.minimum would (NaN stays NaN)
-        if v < low[k]:
-            v = low[k]
-        elif v > high[k]:
-            v = high[k]
+        if v < bounds[0, k]:
+            v = bounds[0, k]
+        elif v > bounds[1, k]:
+            v = bounds[1, k]
         obs[k] = v
-    n = home.shape[0]
-    touching = sensordata[touch[0]] > 0.0 and sensordata[touch[1]] > 0.0
+    n = HOME.shape[0]
+    touching = sensordata[index[_TOUCH_FIXED]] > 0.0 and sensordata[index[_TOUCH_MOVING]] > 0.0
+    object_qvel = index[_OBJECT_QVEL]
     return (
         obs,
         touching,
-        qpos[obj_qpos + 2],
-        _max_abs(qvel, obj_qvel, obj_qvel + 3, np.zeros(3)),
-        _max_abs(qpos, 0, n, home),
+        qpos[index[_OBJECT_QPOS] + 2],
+        _max_abs(qvel, object_qvel, object_qvel + 3, np.zeros(3)),
+        _max_abs(qpos, 0, n, HOME),
         _max_abs(qvel, 0, n, np.zeros(n)),
     )
 
@@ -203,7 +210,6 @@ class SortingEnv(MujocoEnv, EzPickle):
             default_camera_config=_DEFAULT_CAMERA,
         )
         self._select = np.array([SIGNALS.index(s) for s in self.sensors])
-        self._obs_low, self._obs_high = low, high
         m = self.model
         self.action_space = spaces.Box(-1.0, 1.0, shape=(m.nu,), dtype=np.float32)
         self._dt = self.dt
@@ -221,14 +227,15 @@ class SortingEnv(MujocoEnv, EzPickle):
         self._unit_inertia = m.body_inertia[self._object_body] / m.body_mass[self._object_body]
         self._bins = {name: _bin_frame(m.body(f"bin_{name}")) for name in BIN_SHOULDER}
         self._scratch = mujoco.MjData(m)
-        self._readings = np.zeros((len(JOINTS), 5))
+        self._work = np.zeros((2, len(JOINTS), 5))  # the readings, the noise drawn for them
+        self._readings, self._noise = self._work
         self._signals = self._readings.reshape(-1)  # a view in SIGNALS order
         d = self.data  # views into MjData, which lives as long as the env
         self._ctrl, self._qpos, self._qvel = d.ctrl, d.qpos, d.qvel
         self._force, self._sensordata = d.actuator_force, d.sensordata
-        self._touch_adr = np.array(self._touch, dtype=np.int64)
-        self._noise = np.empty_like(self._readings)
-        self._sensor_args = self._sensors.kernel_args()
+        index = (*self._touch, self._object_qpos, self._object_qvel)
+        self._index = np.array([*index, *self._select], dtype=np.int64)
+        self._bounds = np.stack([low, high])
         self._objects: list[str] = []
         self._steps = 0
         self.time = 0.0
@@ -337,15 +344,14 @@ class SortingEnv(MujocoEnv, EzPickle):
         """
         self.np_random.standard_normal(out=self._noise)
         obs, *self._measured = _observe(
-            self._qpos, self._qvel, self._force, self._sensordata, self._noise, self._sensor_args,
-            self._readings, self._select, self._obs_low, self._obs_high, self._touch_adr,
-            self._object_qpos, self._object_qvel, HOME,
+            self._qpos, self._qvel, self._force, self._sensordata, self._work,
+            self._sensors.table, self._bounds, self._index,
         )  # fmt: skip
         return obs
 
     def _get_info(self) -> dict[str, Any]:
         return {
-            "signals": dict(zip(SIGNALS, self._signals.tolist(), strict=True)),
+            "signals": dict(zip(SIGNALS, self._signals.tolist(), strict=False)),  # both 25 long
             "time": self.time,
             "trial": self.trial,
             "object": self.object,
