@@ -111,8 +111,13 @@ def stream_path(out_dir: str | os.PathLike[str], seed: int, n_trials: int) -> Pa
     return Path(out_dir) / f"stream_seed{seed}_trials{n_trials}.parquet"
 
 
-def write_stream(df: pd.DataFrame, path: str | os.PathLike[str]) -> Path:
+def write_stream(df: pd.DataFrame, path: str | os.PathLike[str], **options: Any) -> Path:
     """Write a stream to Parquet atomically, its ``attrs`` in the file's metadata.
+
+    Args:
+        df: The stream.
+        path: The file to write.
+        **options: Passed on to ``pyarrow.parquet.write_table`` (e.g. ``compression``).
 
     Returns:
         The written file's path.
@@ -125,7 +130,7 @@ def write_stream(df: pd.DataFrame, path: str | os.PathLike[str]) -> Path:
     meta = dict(table.schema.metadata or {})
     meta[_META_KEY] = json.dumps(df.attrs).encode()
     with atomic_path(path) as tmp:
-        pq.write_table(table.replace_schema_metadata(meta), tmp)
+        pq.write_table(table.replace_schema_metadata(meta), tmp, **options)
     return path
 
 
