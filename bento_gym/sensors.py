@@ -15,16 +15,20 @@ from collections.abc import Sequence
 import numba
 import numpy as np
 
-from bento_gym.arm import TICK, VELOCITY_UNIT, ServoSpec
+from bento_gym.jit import CACHE
+from bento_gym.servos import (
+    LOAD_COUNTS,
+    LOAD_UNIT,
+    SUPPLY_VOLTAGE,
+    TICK,
+    VELOCITY_UNIT,
+    VOLTAGE_COUNTS,
+    ServoSpec,
+)
+from bento_gym.signals import QUANTITIES
 
-__all__ = ["LOAD_UNIT", "VOLTAGE_UNIT", "ServoSensors"]
+__all__ = ["ServoSensors", "read_servos"]
 
-_LOAD_COUNTS = 1000.0  # Present Load: ~0.1 % of maximum torque per count [EM]
-_VOLTAGE_COUNTS = 10.0  # Present Voltage: 0.1 V per unit [EM]
-LOAD_UNIT: float = 1.0 / _LOAD_COUNTS
-VOLTAGE_UNIT: float = 1.0 / _VOLTAGE_COUNTS
-
-SUPPLY_VOLTAGE = 12.0  # nominal supply [EM]
 SUPPLY_RESISTANCE = 0.15  # ohm, supply and harness shared by all servos [EST]
 LEAD_RESISTANCE = 0.05  # ohm, each servo's own lead [EST]
 IDLE_CURRENT = 0.1  # A per servo: standby current of the electronics [EM]
@@ -39,6 +43,24 @@ VELOCITY_NOISE = 1.0 * VELOCITY_UNIT
 LOAD_NOISE = 3.0 * LOAD_UNIT
 VOLTAGE_NOISE = 0.03
 TEMPERATURE_NOISE = 0.05
+
+# Columns of a reading (and of its noise draws), in bento_gym.signals.QUANTITIES order.
+_POSITION, _VELOCITY, _LOAD, _TEMPERATURE, _VOLTAGE = (
+    QUANTITIES.index(q) for q in ("position", "velocity", "load", "temperature", "voltage")
+)
+N_QUANTITIES = len(QUANTITIES)
+# Rows of the kernel's table, one column per servo (one array: a kernel call passes it at once).
+# Parameters: force limit (N m), stall current (A), stall torque (N m), winding resistance
+# (ohm), thermal resistances winding-case and case-ambient (K/W), heat capacities of winding and
+# case (J/K); the noise standard deviation of each quantity, dt (s) and ambient (deg C), the same
+# in every column. Then the state: winding and case temperature (deg C), current (A).
+_ROWS = (
+    _FORCE_LIMIT, _STALL_CURRENT, _STALL_TORQUE, _RESISTANCE, _R_WINDING_CASE, _R_CASE_AMBIENT,
+    _C_WINDING, _C_CASE,
+    _POSITION_SD, _VELOCITY_SD, _LOAD_SD, _TEMPERATURE_SD, _VOLTAGE_SD, _DT, _AMBIENT,
+    _WINDING, _CASE, _CURRENT,
+) = range(18)  # fmt: skip
+N_ROWS = len(_ROWS)
 
 
 class ServoSensors:
@@ -70,49 +92,57 @@ class ServoSensors:
         self.noise = float(noise)
         if len(force_limits) != len(servos):
             raise ValueError(f"force_limits must have one value per servo ({len(servos)})")
-        # The kernel's parameters, one column per servo. Rows: force limit, stall current, stall
-        # torque, winding resistance, R winding-case, R case-ambient, C winding, C case, then
-        # the noise scale of position, velocity, load, temperature, voltage, then dt, ambient.
+        self.dt = float(dt)
         n = len(servos)
-        noise_sd = [POSITION_NOISE, VELOCITY_NOISE, LOAD_NOISE, TEMPERATURE_NOISE, VOLTAGE_NOISE]
-        self._params = np.array(
-            [
-                np.asarray(force_limits, dtype=np.float64),
-                [s.stall_current for s in servos],
-                [s.stall_torque for s in servos],
-                [s.winding_resistance for s in servos],
-                [s.r_winding_case for s in servos],
-                [s.r_case_ambient for s in servos],
-                [s.tau_winding / s.r_winding_case for s in servos],
-                [s.tau_case / s.r_case_ambient for s in servos],
-                *([self.noise * sd] * n for sd in noise_sd),
-                [float(dt)] * n,
-                [self.ambient] * n,
-            ]
-        )
-        # Rows: winding temperature, case temperature (deg C), current (A).
-        self.state = np.zeros((3, n))
+        table = np.empty((N_ROWS, n))
+        table[_FORCE_LIMIT] = np.asarray(force_limits, dtype=np.float64)
+        table[_STALL_CURRENT] = [s.stall_current for s in servos]
+        table[_STALL_TORQUE] = [s.stall_torque for s in servos]
+        table[_RESISTANCE] = [s.winding_resistance for s in servos]
+        table[_R_WINDING_CASE] = [s.r_winding_case for s in servos]
+        table[_R_CASE_AMBIENT] = [s.r_case_ambient for s in servos]
+        table[_C_WINDING] = [s.tau_winding / s.r_winding_case for s in servos]
+        table[_C_CASE] = [s.tau_case / s.r_case_ambient for s in servos]
+        table[_POSITION_SD] = self.noise * POSITION_NOISE
+        table[_VELOCITY_SD] = self.noise * VELOCITY_NOISE
+        table[_LOAD_SD] = self.noise * LOAD_NOISE
+        table[_TEMPERATURE_SD] = self.noise * TEMPERATURE_NOISE
+        table[_VOLTAGE_SD] = self.noise * VOLTAGE_NOISE
+        table[_DT] = self.dt
+        table[_AMBIENT] = self.ambient
+        self._table = table
+        self.state = table[_WINDING : _CURRENT + 1]
+        """The thermal state, a view of the kernel's table: rows winding, case, current."""
         self.reset()
 
     @property
     def winding(self) -> np.ndarray:
         """Winding temperatures, deg C."""
-        return self.state[0]
+        return self._table[_WINDING]
 
     @property
     def case(self) -> np.ndarray:
         """Case temperatures, deg C (what the servo reports, in whole degrees)."""
-        return self.state[1]
+        return self._table[_CASE]
 
     @property
     def current(self) -> np.ndarray:
         """Currents drawn at the last reading, A."""
-        return self.state[2]
+        return self._table[_CURRENT]
+
+    @property
+    def table(self) -> np.ndarray:
+        """The kernel's table (parameters, then :attr:`state`): ``table`` of :func:`read_servos`.
+
+        For callers that fuse a reading into a kernel of their own; :meth:`reset` acts on it.
+        """
+        return self._table
 
     def reset(self) -> None:
         """Cool every servo to ambient."""
-        self.state[:2] = self.ambient
-        self.state[2] = 0.0
+        self._table[_WINDING] = self.ambient
+        self._table[_CASE] = self.ambient
+        self._table[_CURRENT] = 0.0
 
     def read(
         self,
@@ -135,38 +165,49 @@ class ServoSensors:
             ``out``.
         """
         n = self.state.shape[1]
-        if out.shape != (n, 5) or len(qpos) < n or len(qvel) < n or len(force) != n:
-            raise ValueError(f"read: qpos, qvel need >= {n} entries, force {n}, out ({n}, 5)")
-        _read(qpos, qvel, force, rng.standard_normal((n, 5)), self._params, self.state, out)
+        if out.shape != (n, N_QUANTITIES) or len(qpos) < n or len(qvel) < n or len(force) != n:
+            raise ValueError(
+                f"read: qpos, qvel need >= {n} entries, force {n}, out ({n}, {N_QUANTITIES})"
+            )
+        noise = rng.standard_normal((n, N_QUANTITIES))
+        read_servos(qpos, qvel, force, noise, self._table, out)
         return out
 
 
-# Numba's cache ignores NUMBA_BOUNDSCHECK: never load unchecked code when checks are asked for.
-@numba.njit(cache=not numba.config.BOUNDSCHECK, nogil=True)
-def _read(qpos, qvel, force, noise, params, state, out):
-    n = state.shape[1]
-    dt = params[13, 0]
-    ambient = params[14, 0]
+@numba.njit(cache=CACHE, nogil=True)
+def read_servos(qpos, qvel, force, noise, table, out):
+    """The kernel of :meth:`ServoSensors.read`, without its checks; callable from other kernels.
+
+    ``noise`` holds standard normal draws shaped like ``out``; ``table`` is
+    :attr:`ServoSensors.table` (the rows named in this module).
+    """
+    n = out.shape[0]
+    dt = table[_DT, 0]
+    ambient = table[_AMBIENT, 0]
     total = IDLE_CURRENT * n
     for i in range(n):
         # Current follows torque (I = I_stall tau / tau_stall); copper loss heats the winding.
-        current = params[1, i] * abs(force[i]) / params[2, i]
-        state[2, i] = current
+        current = table[_STALL_CURRENT, i] * abs(force[i]) / table[_STALL_TORQUE, i]
+        table[_CURRENT, i] = current
         total += current
-        flow = (state[0, i] - state[1, i]) / params[4, i]
-        state[0, i] += dt * (current * current * params[3, i] - flow) / params[6, i]
-        loss = (state[1, i] - ambient) / params[5, i]
-        state[1, i] += dt * (flow + ELECTRONICS_HEAT - loss) / params[7, i]
+        flow = (table[_WINDING, i] - table[_CASE, i]) / table[_R_WINDING_CASE, i]
+        heat = current * current * table[_RESISTANCE, i]
+        table[_WINDING, i] += dt * (heat - flow) / table[_C_WINDING, i]
+        loss = (table[_CASE, i] - ambient) / table[_R_CASE_AMBIENT, i]
+        table[_CASE, i] += dt * (flow + ELECTRONICS_HEAT - loss) / table[_C_CASE, i]
     bus = SUPPLY_VOLTAGE - SUPPLY_RESISTANCE * total
     for i in range(n):
-        position = qpos[i] + params[8, i] * noise[i, 0]
-        velocity = qvel[i] + params[9, i] * noise[i, 1]
-        load = min(max(force[i] / params[0, i] + params[10, i] * noise[i, 2], -1.0), 1.0)
-        volts = bus - LEAD_RESISTANCE * state[2, i] + params[12, i] * noise[i, 4]
+        position = qpos[i] + table[_POSITION_SD, i] * noise[i, _POSITION]
+        velocity = qvel[i] + table[_VELOCITY_SD, i] * noise[i, _VELOCITY]
+        load = force[i] / table[_FORCE_LIMIT, i] + table[_LOAD_SD, i] * noise[i, _LOAD]
+        load = min(max(load, -1.0), 1.0)
+        temperature = table[_CASE, i] + table[_TEMPERATURE_SD, i] * noise[i, _TEMPERATURE]
+        sag = LEAD_RESISTANCE * table[_CURRENT, i]
+        volts = bus - sag + table[_VOLTAGE_SD, i] * noise[i, _VOLTAGE]
         # Whole units (+ 0.0 turns -0.0 into 0.0); load and voltage divide by their integer
         # counts per unit, so a reading is the float nearest its decimal value (11.1 V).
-        out[i, 0] = np.rint(position / TICK) * TICK + 0.0
-        out[i, 1] = np.rint(velocity / VELOCITY_UNIT) * VELOCITY_UNIT + 0.0
-        out[i, 2] = np.rint(load * _LOAD_COUNTS) / _LOAD_COUNTS + 0.0
-        out[i, 3] = np.rint(state[1, i] + params[11, i] * noise[i, 3]) + 0.0
-        out[i, 4] = np.rint(volts * _VOLTAGE_COUNTS) / _VOLTAGE_COUNTS + 0.0
+        out[i, _POSITION] = np.rint(position / TICK) * TICK + 0.0
+        out[i, _VELOCITY] = np.rint(velocity / VELOCITY_UNIT) * VELOCITY_UNIT + 0.0
+        out[i, _LOAD] = np.rint(load * LOAD_COUNTS) / LOAD_COUNTS + 0.0
+        out[i, _TEMPERATURE] = np.rint(temperature) + 0.0
+        out[i, _VOLTAGE] = np.rint(volts * VOLTAGE_COUNTS) / VOLTAGE_COUNTS + 0.0

@@ -25,7 +25,7 @@ import time
 import numba
 import numpy as np
 
-from agents.config import CACHE
+from bento_gym.jit import CACHE
 from bento_gym.timing import one_core, sample_ns, summarize_ns
 
 from .workloads import GAMMA, LAMBDA

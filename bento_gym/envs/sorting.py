@@ -14,6 +14,7 @@ from collections.abc import Sequence
 from typing import Any, ClassVar
 
 import mujoco
+import numba
 import numpy as np
 from gymnasium import spaces
 from gymnasium.envs.mujoco.mujoco_env import MujocoEnv
@@ -21,7 +22,8 @@ from gymnasium.utils import EzPickle
 
 from bento_gym.arm import BIN_SHOULDER, FRAME_SKIP, HOME, MODEL_PATH, OBJECTS, SERVOS
 from bento_gym.display import has_display
-from bento_gym.sensors import ServoSensors
+from bento_gym.jit import CACHE
+from bento_gym.sensors import ServoSensors, read_servos
 from bento_gym.signals import JOINTS, SIGNALS, resolve_sensors, signal_bounds
 
 __all__ = ["PHASES", "SortingEnv", "session_objects"]
@@ -45,6 +47,74 @@ def _bin_frame(body) -> tuple[np.ndarray, float, np.ndarray]:
     yaw = 2.0 * np.arctan2(body.quat[3], body.quat[0])
     to_bin = np.array([[np.cos(yaw), np.sin(yaw)], [-np.sin(yaw), np.cos(yaw)]])
     return body.pos[:2].copy(), float(body.pos[2]), to_bin
+
+
+@numba.njit(cache=CACHE, nogil=True)
+def _command(action, centre, half, ctrl):
+    """Write the goal positions of a normalised action (clipped to [-1, 1]) into ``ctrl``.
+
+    Returns False, writing nothing, when an entry of ``action`` is not finite.
+    """
+    for i in range(action.shape[0]):
+        if not np.isfinite(action[i]):
+            return False
+    for i in range(action.shape[0]):
+        ctrl[i] = centre[i] + half[i] * min(max(np.float64(action[i]), -1.0), 1.0)
+    return True
+
+
+@numba.njit(cache=CACHE, nogil=True)
+def _max_abs(x, start, stop, offset):
+    """The largest ``|x[start + i] - offset[i]|`` below ``stop``; NaN if one of them is NaN."""
+    top = 0.0
+    for i in range(start, stop):
+        a = abs(x[i] - offset[i - start])
+        if a != a:
+            return a
+        top = max(top, a)
+    return top
+
+
+# Entries of the int array ``index`` of _observe: the pads' touch sensor addresses, the object's
+# first qpos and qvel addresses, then the observed signals' indices.
+_INDEX = _TOUCH_FIXED, _TOUCH_MOVING, _OBJECT_QPOS, _OBJECT_QVEL, _SELECT = range(5)
+
+
+@numba.njit(cache=CACHE, nogil=True)
+def _observe(qpos, qvel, force, sensordata, work, table, bounds, index):
+    """Read the servos into ``work[0]`` (noise drawn in ``work[1]``); measure what a step returns.
+
+    ``table`` is the sensors' :attr:`~bento_gym.sensors.ServoSensors.table`, ``bounds`` the
+    observation's (low, high) rows, ``index`` laid out as ``_INDEX``.
+
+    Returns:
+        The observation (the selected signals clipped to their bounds, a new array), whether
+        both pads touch the object, the object's height, its largest speed along x, y, z, the
+        arm's largest joint offset from ``HOME`` and its largest joint speed.
+    """
+    readings = work[0]
+    read_servos(qpos, qvel, force, work[1], table, readings)
+    signals = readings.reshape(readings.size)
+    select = index[_SELECT:]
+    obs = np.empty(select.shape[0])
+    for k in range(select.shape[0]):
+        v = signals[select[k]]  # clipped as np.maximum / np.minimum would (NaN stays NaN)
+        if v < bounds[0, k]:
+            v = bounds[0, k]
+        elif v > bounds[1, k]:
+            v = bounds[1, k]
+        obs[k] = v
+    n = HOME.shape[0]
+    touching = sensordata[index[_TOUCH_FIXED]] > 0.0 and sensordata[index[_TOUCH_MOVING]] > 0.0
+    object_qvel = index[_OBJECT_QVEL]
+    return (
+        obs,
+        touching,
+        qpos[index[_OBJECT_QPOS] + 2],
+        _max_abs(qvel, object_qvel, object_qvel + 3, np.zeros(3)),
+        _max_abs(qpos, 0, n, HOME),
+        _max_abs(qvel, 0, n, np.zeros(n)),
+    )
 
 
 _DEFAULT_CAMERA = {
@@ -151,7 +221,6 @@ class SortingEnv(MujocoEnv, EzPickle):
             modes = [mode for mode in self.metadata["render_modes"] if mode != "human"]
             self.metadata = {**self.metadata, "render_modes": modes}
         self._select = np.array([SIGNALS.index(s) for s in self.sensors])
-        self._obs_low, self._obs_high = low, high
         m = self.model
         self.action_space = spaces.Box(-1.0, 1.0, shape=(m.nu,), dtype=np.float32)
         self._dt = self.dt
@@ -169,8 +238,15 @@ class SortingEnv(MujocoEnv, EzPickle):
         self._unit_inertia = m.body_inertia[self._object_body] / m.body_mass[self._object_body]
         self._bins = {name: _bin_frame(m.body(f"bin_{name}")) for name in BIN_SHOULDER}
         self._scratch = mujoco.MjData(m)
-        self._readings = np.zeros((len(JOINTS), 5))
+        self._work = np.zeros((2, len(JOINTS), 5))  # the readings, the noise drawn for them
+        self._readings, self._noise = self._work
         self._signals = self._readings.reshape(-1)  # a view in SIGNALS order
+        d = self.data  # views into MjData, which lives as long as the env
+        self._ctrl, self._qpos, self._qvel = d.ctrl, d.qpos, d.qvel
+        self._force, self._sensordata = d.actuator_force, d.sensordata
+        index = (*self._touch, self._object_qpos, self._object_qvel)
+        self._index = np.array([*index, *self._select], dtype=np.int64)
+        self._bounds = np.stack([low, high])
         self._objects: list[str] = []
         self._steps = 0
         self.time = 0.0
@@ -197,11 +273,6 @@ class SortingEnv(MujocoEnv, EzPickle):
         d.qpos[self._object_qpos : self._object_qpos + 7] = self._object_start
         d.qvel[self._object_qvel : self._object_qvel + 6] = 0.0
 
-    def _pads_touching(self) -> bool:
-        # Touch sensors on both pads (pads collide with the object only, see the MJCF).
-        data = self.data.sensordata
-        return data[self._touch[0]] > 0.0 and data[self._touch[1]] > 0.0
-
     def _landing_bin(self, xyz: np.ndarray) -> str:
         for name, (centre, floor, to_bin) in self._bins.items():
             inside = np.abs(to_bin @ (xyz[:2] - centre)).max() <= _BIN_HALF_WIDTH
@@ -210,27 +281,28 @@ class SortingEnv(MujocoEnv, EzPickle):
         return "none"
 
     def _advance_phase(self) -> bool:
-        """Move the trial's phase on from what the object does; True when the trial ended."""
-        d = self.data
+        """Move the trial's phase on from what the object does; True when the trial ended.
+
+        Reads the physics through what :meth:`_observe` measured of it.
+        """
+        # Touch sensors on both pads (pads collide with the object only, see the MJCF).
+        touching, height, speed, home_offset, joint_speed = self._measured
         if self.phase == _REACH:
-            if self._pads_touching():
+            if touching:
                 self.phase = _GRASP
         elif self.phase == _GRASP:
-            lift = d.qpos[self._object_qpos + 2] - self._object_start[2]
-            if lift > _LIFTED and self._pads_touching():
+            if height - self._object_start[2] > _LIFTED and touching:
                 self.phase = _CARRY
         elif self.phase == _CARRY:
-            if not self._pads_touching():
+            if not touching:
                 self.phase = _RELEASE
         elif self.phase == _RELEASE:
-            speed = np.abs(d.qvel[self._object_qvel : self._object_qvel + 3]).max()
             if speed < _AT_REST:
-                self.landed = self._landing_bin(d.qpos[self._object_qpos : self._object_qpos + 3])
+                xyz = self._qpos[self._object_qpos : self._object_qpos + 3]
+                self.landed = self._landing_bin(xyz)
                 self.phase = _RETURN
-        else:
-            home = np.abs(d.qpos[:5] - HOME).max() < _HOME_TOLERANCE
-            if home and np.abs(d.qvel[:5]).max() < _HOME_SPEED:
-                return True
+        elif home_offset < _HOME_TOLERANCE and joint_speed < _HOME_SPEED:
+            return True
         return self.time - self.trial_start > self.trial_timeout
 
     # -- gymnasium API -------------------------------------------------------------------
@@ -248,48 +320,49 @@ class SortingEnv(MujocoEnv, EzPickle):
         self._start_trial(0)
         self._next_trial = False
         self._ended = False
-        self._read_sensors()
-        return self._get_obs()
+        return self._observe()
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """Send the five goal positions, simulate 1/30 s, read the sensors."""
-        action = np.asarray(action, dtype=np.float64)
+        if not (isinstance(action, np.ndarray) and action.dtype.char in "fd"):
+            action = np.asarray(action, dtype=np.float64)
         if action.shape != (5,):
             raise ValueError(f"action must have shape (5,), got {action.shape}")
-        if not np.isfinite(action).all():
+        # Clipped to [-1, 1] and written into ctrl, or nothing written if not finite.
+        if not _command(action, self._goal_centre, self._goal_half, self._ctrl):
             raise ValueError(f"action must be finite, got {action}")
         if self._ended:
             raise RuntimeError("the session has ended (truncated): call reset() first")
         if self._next_trial:
             self._start_trial(self.trial + 1)
             self._next_trial = False
-        self.data.ctrl[:] = self._goal_centre + self._goal_half * np.minimum(
-            np.maximum(action, -1.0), 1.0
-        )
         mujoco.mj_step(self.model, self.data, nstep=self.frame_skip)
         self._steps += 1
         self.time = self._steps * self._dt
+        obs = self._observe()
         ended = self._advance_phase()
         truncated = ended and self.trial == self.n_trials - 1
         self._next_trial = ended and not truncated
         self._ended = truncated
-        self._read_sensors()
         if self.render_mode == "human":
             self.render()
-        return self._get_obs(), 0.0, False, truncated, self._get_info()
+        return obs, 0.0, False, truncated, self._get_info()
 
-    def _read_sensors(self) -> None:
-        d = self.data
-        self._sensors.read(d.qpos, d.qvel, d.actuator_force, self.np_random, self._readings)
+    def _observe(self) -> np.ndarray:
+        """Read the sensors; return the observation and keep what the phase logic needs.
 
-    def _get_obs(self) -> np.ndarray:
-        obs = self._signals[self._select]
-        np.maximum(obs, self._obs_low, out=obs)
-        return np.minimum(obs, self._obs_high, out=obs)
+        Does what ``ServoSensors.read`` does (same noise draws), fused with the observation.
+        """
+        self.np_random.standard_normal(out=self._noise)
+        obs, *self._measured = _observe(
+            self._qpos, self._qvel, self._force, self._sensordata, self._work,
+            self._sensors.table, self._bounds, self._index,
+        )  # fmt: skip
+        return obs
 
     def _get_info(self) -> dict[str, Any]:
         return {
-            "signals": dict(zip(SIGNALS, self._signals.tolist(), strict=True)),
+            "signals": dict(zip(SIGNALS, self._signals.tolist(), strict=False)),  # both 25 long
             "time": self.time,
             "trial": self.trial,
             "object": self.object,

@@ -419,7 +419,12 @@ def test_targets_compare_each_measurement_with_its_goal():
             "batch": {"name": "x", "speedup": 2.0, "target": 2.0},
         },
         "learner": {"target": {"n_features": 10**6, "active": 32, "limit_us": 3.0}},
-        "simulation": {"speed_x": 150.0, "target_x": 100.0},
+        "simulation": {
+            "speed_x": 150.0,
+            "target_x": 100.0,
+            "outside_share": 0.2,
+            "outside_target": 0.15,
+        },
     }
     met = {t["target"]: t["met"] for t in targets.evaluate(result)}
     assert met == {
@@ -434,6 +439,7 @@ def test_targets_compare_each_measurement_with_its_goal():
         "w ours / floor": True,
         "x batch vs online per observation, x faster": True,
         "simulated stream, x real time": True,
+        "simulated stream, share of time outside mj_step": False,
     }  # no learner median (a quick run), no peer result, no goal: those targets are left out
     text = targets.report(targets.evaluate(result))
     assert "MISSED" in text and "(goal <= 3)" in text and "(goal >= 3)" in text
