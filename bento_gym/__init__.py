@@ -10,10 +10,19 @@ from typing import Any
 
 from gymnasium.envs.registration import register, registry
 
-from bento_gym.operator import SortingOperator
+from bento_gym.human import HumanOperator
+from bento_gym.operator import OPERATORS, SortingOperator
 from bento_gym.signals import SENSOR_SUBSETS, SIGNALS
 
-__all__ = ["SENSOR_SUBSETS", "SIGNALS", "SortingOperator", "read_stream", "record_stream"]
+__all__ = [
+    "OPERATORS",
+    "SENSOR_SUBSETS",
+    "SIGNALS",
+    "HumanOperator",
+    "SortingOperator",
+    "read_stream",
+    "record_stream",
+]
 
 for _env_id, _entry_point in (
     ("BentoArm/Sorting-v0", "bento_gym.envs.sorting:SortingEnv"),

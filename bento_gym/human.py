@@ -29,7 +29,7 @@ import numpy as np
 from bento_gym.arm import CONTROL_HZ, DROP_ELBOW, GRIP_CONTACT, HOME, PICK_ELBOW, goal_to_action
 from bento_gym.signals import JOINT_RANGES, JOINTS
 
-__all__ = ["DEFAULT_JOINTS", "MODES", "HumanOperator"]
+__all__ = ["DEFAULT_JOINTS", "MODES", "TRIAL_TIMEOUT", "HumanOperator"]
 
 MODES: tuple[str, ...] = ("joystick", "sequential")
 # The joints the sorting task needs, in brachIOplexus' default order (wrist rotation left out of
@@ -67,6 +67,10 @@ FATIGUE_PER_TRIAL = 0.0022
 # Pauses (looking, deciding) before a move: probability and uniform duration [EST].
 PAUSE_PROBABILITY = 0.12
 PAUSE_SECONDS = (0.4, 2.0)
+
+# A sequential-mode trial takes 20-40 s (its switching alone ~7 s), so a session of the human
+# operator gives a trial 60 s before the env ends it as failed [EST].
+TRIAL_TIMEOUT = 60.0  # s
 
 # -- accuracy ---------------------------------------------------------------------------------
 # Endpoint error grows with the movement's amplitude [LIT: Schmidt et al. 1979, Psychol. Rev.

@@ -5,6 +5,9 @@ of smooth (minimum-jerk) joint motions: wait, reach down to the pick-up spot, cl
 gripper on the object, lift the elbow while swinging the shoulder toward the object's bin,
 lower, release, and return to the start pose. Timing, speed and via-points vary from trial
 to trial, so no two trials are identical.
+
+:func:`make_operator` builds an operator by name: ``"scripted"`` (this one) or ``"human"``
+(:class:`bento_gym.human.HumanOperator`, a closed-loop model of a person teleoperating the arm).
 """
 
 from __future__ import annotations
@@ -14,8 +17,11 @@ from typing import Any
 import numpy as np
 
 from bento_gym.arm import CONTROL_HZ, DROP_ELBOW, GRIP_CONTACT, HOME, PICK_ELBOW, goal_to_action
+from bento_gym.human import HumanOperator
 
-__all__ = ["SortingOperator"]
+__all__ = ["OPERATORS", "SortingOperator", "make_operator"]
+
+OPERATORS: tuple[str, ...] = ("scripted", "human")
 
 _SHOULDER, _ELBOW, _WRIST_ROTATION, _WRIST_FLEXION, _GRIPPER = range(5)
 _SEED_TAG = 0x0BE7  # keeps the operator's random stream apart from an env seeded alike
@@ -57,6 +63,9 @@ class SortingOperator:
     Args:
         seed: Seed of the operator's own generator (its trial-to-trial variability).
     """
+
+    columns: tuple[str, ...] = ()
+    """The stream columns this operator adds: none."""
 
     def __init__(self, seed: int | None = None) -> None:
         self.seed = seed
@@ -117,3 +126,27 @@ class SortingOperator:
         # The wrist flexion keeps the hand level against the elbow, plus the planned tilt.
         goals = [sh.sample(t), elbow, rot.sample(t), flex.sample(t) - elbow, grip.sample(t)]
         self._actions = goal_to_action(np.stack(goals, axis=1))
+
+
+def make_operator(
+    operator: str, seed: int | None, mode: str | None = None
+) -> SortingOperator | HumanOperator:
+    """The operator named ``operator`` (``"scripted"`` or ``"human"``), seeded by ``seed``.
+
+    Args:
+        operator: ``"scripted"`` (:class:`SortingOperator`) or ``"human"``
+            (:class:`bento_gym.human.HumanOperator`).
+        seed: The operator's seed.
+        mode: The human operator's control mode (``"sequential"``, the default, or
+            ``"joystick"``); ``None`` for the scripted one.
+
+    Raises:
+        ValueError: An unknown operator or mode, or a mode for the scripted operator.
+    """
+    if operator == "scripted":
+        if mode is not None:
+            raise ValueError(f"mode applies to operator 'human' only, got mode={mode!r}")
+        return SortingOperator(seed=seed)
+    if operator == "human":
+        return HumanOperator(seed, mode="sequential" if mode is None else mode)
+    raise ValueError(f"operator must be one of {', '.join(OPERATORS)}, got {operator!r}")

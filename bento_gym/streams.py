@@ -2,9 +2,14 @@
 
 A stream is a DataFrame with one row per 30 Hz control step: ``time`` (s, strictly
 increasing), ``trial`` (int), ``object`` (str), ``phase`` (str), then the 25 signals of
-:data:`bento_gym.signals.SIGNALS` (float64, SI units). A recorded stream's ``attrs`` hold
-``landed`` (the bin each trial's object came to rest in) and ``model_version``; a Parquet file
-written by :func:`write_stream` keeps its ``attrs`` in the file's metadata.
+:data:`bento_gym.signals.SIGNALS` (float64, SI units). A stream of the human operator
+(:class:`bento_gym.HumanOperator`) has two more columns, :data:`OPERATOR_COLUMNS`, after the
+signals: ``switch`` (int, 1 on the step the operator switched the active joint, else 0) and
+``active_joint`` (int, the selected joint's index in :data:`bento_gym.signals.JOINTS`; in
+joystick mode the first joint of the selected pair), so a GVF can predict them. A recorded
+stream's ``attrs`` hold ``landed`` (the bin each trial's object came to rest in),
+``model_version``, ``seed``, ``operator`` and (human) ``mode``; a Parquet file written by
+:func:`write_stream` keeps its ``attrs`` in the file's metadata.
 
 Recording sessions into streams is :mod:`bento_gym.recording`'s job; this module knows nothing
 of the simulator, so the replay env can use it without pulling the simulator in.
@@ -21,10 +26,11 @@ import numpy as np
 import pandas as pd
 
 from bento_gym.files import atomic_path
-from bento_gym.signals import SIGNALS
+from bento_gym.signals import JOINTS, SIGNALS
 
 __all__ = [
     "COLUMNS",
+    "OPERATOR_COLUMNS",
     "read_stream",
     "read_stream_metadata",
     "stream_path",
@@ -33,6 +39,9 @@ __all__ = [
 ]
 
 COLUMNS: tuple[str, ...] = ("time", "trial", "object", "phase", *SIGNALS)
+# Optional integer columns, kept (in this order, after COLUMNS) when present, with their bounds.
+OPERATOR_COLUMNS: tuple[str, ...] = ("switch", "active_joint")
+_OPERATOR_BOUNDS = {"switch": (0, 1), "active_joint": (0, len(JOINTS) - 1)}
 _META_KEY = b"bento_gym"
 
 
@@ -75,15 +84,32 @@ def validate_stream(df: pd.DataFrame) -> pd.DataFrame:
         row = int(np.flatnonzero(trial != np.round(trial))[0])
         raise ValueError(f"stream column 'trial' is not an integer at row {row}")
     out["trial"] = trial.astype(np.int64)
+    extra = [c for c in OPERATOR_COLUMNS if c in df.columns]
+    for column in extra:
+        out[column] = _bounded_int(df[column].reset_index(drop=True), column)
     for column in ("object", "phase"):
         values = df[column].reset_index(drop=True)
         if values.isna().any():
             row = int(np.flatnonzero(values.isna().to_numpy())[0])
             raise ValueError(f"stream column {column!r} is missing a value at row {row}")
         out[column] = values.astype(str)
-    out = out[list(COLUMNS)]
+    out = out[[*COLUMNS, *extra]]
     out.attrs.update(df.attrs)
     return out
+
+
+def _bounded_int(values: pd.Series, column: str) -> np.ndarray:
+    """An optional operator column as int64, each value an integer within its bounds."""
+    lo, hi = _OPERATOR_BOUNDS[column]
+    array = pd.to_numeric(values, errors="coerce").to_numpy(dtype=np.float64)
+    bad = ~(np.isfinite(array) & (array == np.round(array)) & (array >= lo) & (array <= hi))
+    if bad.any():
+        row = int(np.flatnonzero(bad)[0])
+        raise ValueError(
+            f"stream column {column!r} must hold integers in {lo}..{hi}, "
+            f"got {values.iloc[row]!r} at row {row}"
+        )
+    return array.astype(np.int64)
 
 
 def read_stream(path_or_df: str | os.PathLike[str] | pd.DataFrame) -> pd.DataFrame:
@@ -106,9 +132,20 @@ def read_stream(path_or_df: str | os.PathLike[str] | pd.DataFrame) -> pd.DataFra
     return validate_stream(df)
 
 
-def stream_path(out_dir: str | os.PathLike[str], seed: int, n_trials: int) -> Path:
-    """Where :func:`simulate_streams` writes the stream of ``seed`` and ``n_trials``."""
-    return Path(out_dir) / f"stream_seed{seed}_trials{n_trials}.parquet"
+def stream_path(
+    out_dir: str | os.PathLike[str],
+    seed: int,
+    n_trials: int,
+    operator: str = "scripted",
+    mode: str | None = None,
+) -> Path:
+    """Where :func:`simulate_streams` writes the stream of ``seed``, ``n_trials`` and operator.
+
+    A scripted stream keeps the plain name ``stream_seed{seed}_trials{n_trials}.parquet``; any
+    other operator's name adds ``_{operator}`` and ``-{mode}``, so the caches do not mix.
+    """
+    tag = "" if operator == "scripted" else f"_{operator}" + (f"-{mode}" if mode else "")
+    return Path(out_dir) / f"stream_seed{seed}_trials{n_trials}{tag}.parquet"
 
 
 def write_stream(df: pd.DataFrame, path: str | os.PathLike[str]) -> Path:
