@@ -23,8 +23,12 @@ def render_trials(
     fps: int = 10,
     width: int = 400,
     height: int = 300,
+    operator: str = "scripted",
+    mode: str | None = None,
 ) -> Path:
-    """Simulate ``trials`` sorting trials with the scripted operator and write them to ``out``.
+    """Simulate ``trials`` sorting trials with an operator and write them to ``out``.
+
+    ``operator`` is ``"scripted"`` or ``"human"`` (``mode``: ``"sequential"`` or ``"joystick"``).
 
     Returns:
         The written file's path.
@@ -41,6 +45,9 @@ def render_trials(
         raise ValueError(f"--fps must divide {CONTROL_HZ} (1, 2, 3, 5, 6, 10, 15, 30), got {fps}")
     if not (16 <= width <= 1920 and 16 <= height <= 1080):
         raise ValueError(f"--width/--height must be in 16..1920 / 16..1080, got {width}x{height}")
+    from bento_gym.operator import make_operator
+
+    make_operator(operator, None, mode)  # a bad operator or mode fails before rendering
     os.environ.setdefault("MUJOCO_GL", "egl")
     import imageio.v3 as iio
 
@@ -48,9 +55,8 @@ def render_trials(
     from bento_gym.recording import rollout
 
     env = SortingEnv(n_trials=trials, render_mode="rgb_array", width=width, height=height)
-    frames = [
-        env.render() for step, _ in enumerate(rollout(env, seed)) if step % (CONTROL_HZ // fps) == 0
-    ]
+    session = rollout(env, seed, operator, mode)
+    frames = [env.render() for step, _ in enumerate(session) if step % (CONTROL_HZ // fps) == 0]
     env.close()
     path.parent.mkdir(parents=True, exist_ok=True)
     if path.suffix.lower() == ".gif":

@@ -4,7 +4,9 @@ A config has these tables (``[streams]`` and at least one representation table a
 every other table and key has a default):
 
 * ``[experiment]``: ``name``, ``description``.
-* ``[streams]``: ``seeds`` (one simulated session per seed), ``trials`` (per session).
+* ``[streams]``: ``seeds`` (one simulated session per seed), ``trials`` (per session),
+  ``operator`` (``"scripted"`` or ``"human"``), ``mode`` (the human's, ``"sequential"`` or
+  ``"joystick"``).
 * ``[sensors]``: ``subsets``, names from :data:`bento_gym.SENSOR_SUBSETS` (``"2d"``, ...).
 * ``[gvf]``: the question and its learner: ``cumulant`` (a signal name), ``gamma``,
   ``lambda``, ``alpha``, ``alpha_per_active``.
@@ -29,6 +31,8 @@ from dataclasses import MISSING, dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
+from bento_gym.human import MODES
+from bento_gym.operator import OPERATORS
 from bento_gym.signals import SENSOR_SUBSETS, SIGNALS
 
 __all__ = [
@@ -145,9 +149,13 @@ class StreamsConfig:
     """The simulated sorting sessions learned on (``[streams]``)."""
 
     seeds: tuple[int, ...] = field(default=(0,), metadata=_spec(_ints(0)))
-    """Stream seeds: each is one shuffled session of the scripted operator, simulated once."""
+    """Stream seeds: each is one shuffled session of the operator, simulated once."""
     trials: int = field(default=90, metadata=_spec(_integer(1)))
     """Sorting trials per session (the paper: 90, about 16 minutes at 30 Hz)."""
+    operator: str = field(default="scripted", metadata=_spec(_choice(OPERATORS)))
+    """Who does the trials: ``"scripted"`` (the paper's routine) or ``"human"``."""
+    mode: str = field(default="sequential", metadata=_spec(_choice(MODES)))
+    """The human operator's control mode, ``"sequential"`` or ``"joystick"`` (else unused)."""
 
 
 @dataclass(frozen=True)

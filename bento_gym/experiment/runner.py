@@ -72,8 +72,10 @@ def _save_run(out: Path, result: dict[str, Any]) -> None:
 
 
 def _check_fingerprint(out: Path, config: ExperimentConfig) -> None:
+    streams = config.streams
     fingerprint = {
-        "trials": config.streams.trials,
+        "trials": streams.trials,
+        "operator": streams.operator + (f"-{streams.mode}" if streams.operator == "human" else ""),
         "gvf": asdict(config.gvf),
         "run": asdict(config.run),
     }
@@ -81,7 +83,8 @@ def _check_fingerprint(out: Path, config: ExperimentConfig) -> None:
     if path.exists():
         before = json.loads(path.read_text())
         for key, value in fingerprint.items():
-            if before.get(key) != value:
+            # An out dir from before operators were recorded holds scripted runs.
+            if before.get(key, "scripted" if key == "operator" else None) != value:
                 raise ValueError(
                     f"--out {out}: was run with a different {key} ({before.get(key)}), "
                     f"so its runs cannot be resumed with {value}; use another --out"
@@ -241,8 +244,14 @@ def run_experiment(
             f"streams: {len(seeds)} x {config.streams.trials} trials (simulated once, cached)",
             file=sys.stderr,
         )
+    human = config.streams.operator == "human"
     paths = simulate_streams(
-        seeds, config.streams.trials, Path(streams_dir or out / "streams"), jobs=jobs
+        seeds,
+        config.streams.trials,
+        Path(streams_dir or out / "streams"),
+        jobs=jobs,
+        operator=config.streams.operator,
+        mode=config.streams.mode if human else None,
     )
     streams = dict(zip(seeds, (Path(p) for p in paths), strict=True))
     _check_stream_lengths(config, streams)
