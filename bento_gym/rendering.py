@@ -14,6 +14,7 @@ from bento_gym.arm import CONTROL_HZ
 __all__ = ["render_trials"]
 
 _SUFFIXES = (".gif", ".mp4")
+_GIF_COLOURS = 64
 
 
 def render_trials(
@@ -60,7 +61,22 @@ def render_trials(
     env.close()
     path.parent.mkdir(parents=True, exist_ok=True)
     if path.suffix.lower() == ".gif":
-        iio.imwrite(path, frames, duration=1000 / fps, loop=0)
+        _write_gif(path, frames, fps)
     else:
         iio.imwrite(path, frames, fps=fps)
     return path
+
+
+def _write_gif(path: Path, frames: list, fps: int) -> None:
+    """A GIF in one shared palette of ``_GIF_COLOURS`` (from the middle frame), not dithered.
+
+    Per-frame palettes with dithering make a rendered trial ~10x larger for no visible gain.
+    """
+    from PIL import Image
+
+    images = [Image.fromarray(frame) for frame in frames]
+    palette = images[len(images) // 2].quantize(_GIF_COLOURS, method=Image.Quantize.MEDIANCUT)
+    indexed = [image.quantize(palette=palette, dither=Image.Dither.NONE) for image in images]
+    indexed[0].save(
+        path, save_all=True, append_images=indexed[1:], duration=1000 / fps, loop=0, optimize=True
+    )

@@ -107,7 +107,7 @@ def _bounded_int(values: pd.Series, column: str) -> np.ndarray:
         row = int(np.flatnonzero(bad)[0])
         raise ValueError(
             f"stream column {column!r} must hold integers in {lo}..{hi}, "
-            f"got {values.iloc[row]!r} at row {row}"
+            f"got {values.tolist()[row]!r} at row {row}"
         )
     return array.astype(np.int64)
 
