@@ -91,6 +91,7 @@ EARLY_GRASP_ELBOW = (0.3, 0.4)  # rad short of PICK_ELBOW [EST]
 SQUEEZE = (0.08, 0.12)  # rad closed past GRIP_CONTACT, as the scripted operator [EST]
 PRE_LEVEL = 0.1  # rad above PICK_ELBOW where the hand is levelled (as the scripted operator)
 GRASP_ATTEMPTS = 4  # attempts before the operator gives the trial up [EST]
+GIVE_UP_AFTER = 30.0  # s into a trial: no new grasp attempt, go home instead [EST]
 BACK_OFF = 0.3  # rad the elbow lifts the hand clear before a retry [EST]
 CARRY_ELBOW = -0.25  # rad, elbow lifted for the carry, as the scripted operator
 
@@ -159,6 +160,7 @@ class HumanOperator:
         self._goal = HOME.copy()
         self._pos = HOME.copy()
         self._phase = "reach"
+        self._trial_time = 0.0
         self.switch = False
 
     @property
@@ -174,7 +176,7 @@ class HumanOperator:
         """The normalised action commanding this step's five goal positions."""
         try:
             trial, signals = info["trial"], info["signals"]
-            self._phase = info["phase"]
+            self._phase, self._trial_time = info["phase"], float(info["trial_time"])
             self._pos = np.array([signals[f"{j}_position"] for j in JOINTS])
             if trial != self._trial:
                 self._trial = trial
@@ -191,19 +193,35 @@ class HumanOperator:
     # -- the trial, one control step per yield ------------------------------------------------
 
     def _run_trial(self, trial: int, bin_shoulder: float) -> Generator[None, None, None]:
-        u = self._rng.uniform
         speed = np.exp(self._rng.normal(0.0, TRIAL_SPEED_SPREAD)) * (
             1.0 + FATIGUE_PER_TRIAL * trial
         )
         yield from self._wait(REACTION_MEDIAN * np.exp(self._rng.normal(0.0, REACTION_SPREAD)))
         if np.abs(self._pos - HOME).max() > _AWAY:  # a timed-out trial left the arm away
             yield from self._go_home(speed)
-        for _ in range(GRASP_ATTEMPTS):  # reach, level, close, lift; back off and retry
+        if not (yield from self._grasp(speed)):  # give up: home, and wait for the timeout
+            yield from self._go_home(speed)
+            while True:
+                yield
+        yield from self._move({_FLEX: -CARRY_ELBOW}, speed, tolerance=LOOSE_TOLERANCE)
+        yield from self._move({_SH: bin_shoulder}, speed, careful=True)
+        yield from self._move({_EL: DROP_ELBOW}, speed, careful=True)
+        yield from self._move({_GRIP: HOME[_GRIP]}, speed)
+        yield from self._go_home(speed)
+        while True:
+            yield
+
+    def _grasp(self, speed: float) -> Generator[None, None, bool]:
+        """Reach, level the hand, close, lift; back off and retry. False: the operator gives up."""
+        u = self._rng.uniform
+        for _ in range(GRASP_ATTEMPTS):
+            if self._trial_time > GIVE_UP_AFTER:
+                return False
             early = u() < EARLY_GRASP_PROBABILITY
             reach = PICK_ELBOW - (u(*EARLY_GRASP_ELBOW) if early else 0.0)
-            # Most of the way down with the hand still tilted up (a level hand coming down from
-            # high above lands the pads on the object's top), level it, then the last bit down.
             # Line the hand up with the pedestal first: a few degrees off, the pads hit the object.
+            # Then most of the way down with the hand still tilted up (a level hand coming down
+            # from high above lands the pads on the object's top), level it, the last bit down.
             yield from self._move({_SH: HOME[_SH]}, speed, tolerance=ALIGN_TOLERANCE)
             above = {_EL: reach - PRE_LEVEL}
             yield from self._move(above, speed, careful=True, tolerance=0.5 * PRE_LEVEL)
@@ -215,20 +233,10 @@ class HumanOperator:
                 yield from self._move({_GRIP: GRIP_CONTACT - u(*SQUEEZE)}, speed, correct=False)
                 yield from self._move({_EL: CARRY_ELBOW}, speed, tolerance=LOOSE_TOLERANCE)
                 if self._phase == "carry":
-                    break
+                    return True
                 yield from self._move({_GRIP: HOME[_GRIP]}, speed)  # nothing came up: open
             yield from self._move({_EL: PICK_ELBOW - BACK_OFF}, speed, tolerance=LOOSE_TOLERANCE)
-        else:  # give up: home, and wait for the trial's timeout
-            yield from self._go_home(speed)
-            while True:
-                yield
-        yield from self._move({_FLEX: -CARRY_ELBOW}, speed, tolerance=LOOSE_TOLERANCE)
-        yield from self._move({_SH: bin_shoulder}, speed, careful=True)
-        yield from self._move({_EL: DROP_ELBOW}, speed, careful=True)
-        yield from self._move({_GRIP: HOME[_GRIP]}, speed)
-        yield from self._go_home(speed)
-        while True:
-            yield
+        return False
 
     def _go_home(self, speed: float) -> Generator[None, None, None]:
         yield from self._move({_GRIP: HOME[_GRIP]}, speed)
