@@ -13,14 +13,23 @@ from typing import Any
 from gymnasium.envs.registration import register, registry
 
 from bento_gym.display import use_egl_if_headless
-from bento_gym.operator import SortingOperator
+from bento_gym.human import HumanOperator
+from bento_gym.operator import OPERATORS, SortingOperator
 from bento_gym.signals import SENSOR_SUBSETS, SIGNALS
 
 # Before MuJoCo's GL modules are imported (none of the imports above loads them): they read the
 # backend once, when first imported.
 use_egl_if_headless()
 
-__all__ = ["SENSOR_SUBSETS", "SIGNALS", "SortingOperator", "read_stream", "record_stream"]
+__all__ = [
+    "OPERATORS",
+    "SENSOR_SUBSETS",
+    "SIGNALS",
+    "HumanOperator",
+    "SortingOperator",
+    "read_stream",
+    "record_stream",
+]
 
 for _env_id, _entry_point in (
     ("BentoArm/Sorting-v0", "bento_gym.envs.sorting:SortingEnv"),

@@ -25,7 +25,7 @@ import pandas as pd
 
 from bento_gym.arm import CONTROL_HZ, MODEL_VERSION
 from bento_gym.recording import simulate_streams
-from bento_gym.streams import read_stream, read_stream_metadata, write_stream
+from bento_gym.streams import read_stream, read_stream_metadata, stream_path, write_stream
 
 __all__ = ["CONSTRUCTIONS", "build_streams", "reshuffle", "reshuffled_path"]
 
@@ -61,9 +61,13 @@ def reshuffle(session: pd.DataFrame, seed: int) -> pd.DataFrame:
     return out
 
 
-def reshuffled_path(out_dir: str | os.PathLike[str], session: int, seed: int, trials: int) -> Path:
-    """Where :func:`build_streams` writes the reshuffle of ``session`` drawn from ``seed``."""
-    return Path(out_dir) / f"reshuffle_session{session}_seed{seed}_trials{trials}.parquet"
+def reshuffled_path(session_path: str | os.PathLike[str], seed: int) -> Path:
+    """Where :func:`build_streams` writes the reshuffle of ``session_path`` drawn from ``seed``.
+
+    The file lies beside the session's: ``<session file name>_reshuffle{seed}.parquet``.
+    """
+    path = Path(session_path)
+    return path.with_name(f"{path.stem}_reshuffle{seed}.parquet")
 
 
 def _cached(path: Path, session: int) -> bool:
@@ -88,6 +92,8 @@ def build_streams(
     *,
     session: int = 0,
     jobs: int | None = None,
+    operator: str = "scripted",
+    mode: str | None = None,
 ) -> list[Path]:
     """The stream files of ``seeds`` built by ``construction``, simulated or reused.
 
@@ -98,6 +104,8 @@ def build_streams(
         out_dir: Directory of the files (created if missing).
         session: ``reshuffle``: seed of the one simulated session.
         jobs: Worker processes for simulating.
+        operator: Who does the trials (see :func:`bento_gym.recording.simulate_streams`).
+        mode: The human operator's control mode.
 
     Returns:
         The files' paths, in the order of ``seeds``.
@@ -106,16 +114,18 @@ def build_streams(
         ValueError: An unknown construction.
     """
     seeds = [int(s) for s in seeds]
+    simulate = {"jobs": jobs, "operator": operator, "mode": mode}
     if construction == "sessions":
-        return simulate_streams(seeds, trials, out_dir, jobs=jobs)
+        return simulate_streams(seeds, trials, out_dir, **simulate)
     if construction != "reshuffle":
         raise ValueError(
             f"construction: expected one of {', '.join(CONSTRUCTIONS)}, got {construction!r}"
         )
-    paths = [reshuffled_path(out_dir, session, seed, trials) for seed in seeds]
+    source = stream_path(out_dir, session, trials, operator, mode)
+    paths = [reshuffled_path(source, seed) for seed in seeds]
     todo = [(s, p) for s, p in zip(seeds, paths, strict=True) if not _cached(p, session)]
     if todo:
-        (source,) = simulate_streams([session], trials, out_dir, jobs=jobs)
+        simulate_streams([session], trials, out_dir, **simulate)
         base = read_stream(source)
         for seed, path in todo:
             write_stream(reshuffle(base, seed), path)

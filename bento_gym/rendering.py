@@ -14,6 +14,7 @@ from bento_gym.arm import CONTROL_HZ
 __all__ = ["render_trials"]
 
 _SUFFIXES = (".gif", ".mp4")
+_GIF_COLOURS = 64
 
 
 def render_trials(
@@ -23,8 +24,12 @@ def render_trials(
     fps: int = 10,
     width: int = 400,
     height: int = 300,
+    operator: str = "scripted",
+    mode: str | None = None,
 ) -> Path:
-    """Simulate ``trials`` sorting trials with the scripted operator and write them to ``out``.
+    """Simulate ``trials`` sorting trials with an operator and write them to ``out``.
+
+    ``operator`` is ``"scripted"`` or ``"human"`` (``mode``: ``"sequential"`` or ``"joystick"``).
 
     Returns:
         The written file's path.
@@ -41,6 +46,9 @@ def render_trials(
         raise ValueError(f"--fps must divide {CONTROL_HZ} (1, 2, 3, 5, 6, 10, 15, 30), got {fps}")
     if not (16 <= width <= 1920 and 16 <= height <= 1080):
         raise ValueError(f"--width/--height must be in 16..1920 / 16..1080, got {width}x{height}")
+    from bento_gym.operator import make_operator
+
+    make_operator(operator, None, mode)  # a bad operator or mode fails before rendering
     os.environ.setdefault("MUJOCO_GL", "egl")
     import imageio.v3 as iio
 
@@ -48,13 +56,27 @@ def render_trials(
     from bento_gym.recording import rollout
 
     env = SortingEnv(n_trials=trials, render_mode="rgb_array", width=width, height=height)
-    frames = [
-        env.render() for step, _ in enumerate(rollout(env, seed)) if step % (CONTROL_HZ // fps) == 0
-    ]
+    session = rollout(env, seed, operator, mode)
+    frames = [env.render() for step, _ in enumerate(session) if step % (CONTROL_HZ // fps) == 0]
     env.close()
     path.parent.mkdir(parents=True, exist_ok=True)
     if path.suffix.lower() == ".gif":
-        iio.imwrite(path, frames, duration=1000 / fps, loop=0)
+        _write_gif(path, frames, fps)
     else:
         iio.imwrite(path, frames, fps=fps)
     return path
+
+
+def _write_gif(path: Path, frames: list, fps: int) -> None:
+    """A GIF in one shared palette of ``_GIF_COLOURS`` (from the middle frame), not dithered.
+
+    Per-frame palettes with dithering make a rendered trial ~10x larger for no visible gain.
+    """
+    from PIL import Image
+
+    images = [Image.fromarray(frame) for frame in frames]
+    palette = images[len(images) // 2].quantize(_GIF_COLOURS, method=Image.Quantize.MEDIANCUT)
+    indexed = [image.quantize(palette=palette, dither=Image.Dither.NONE) for image in images]
+    indexed[0].save(
+        path, save_all=True, append_images=indexed[1:], duration=1000 / fps, loop=0, optimize=True
+    )

@@ -5,7 +5,8 @@ every other table and key has a default). Keys marked "may be a list" sweep thei
 
 * ``[experiment]``: ``name``, ``description``.
 * ``[streams]``: ``seeds``, ``trials`` (per session), ``construction`` (``"sessions"`` or
-  ``"reshuffle"``), ``session`` (the reshuffled session's seed).
+  ``"reshuffle"``), ``session`` (the reshuffled session's seed), ``operator``
+  (``"scripted"`` or ``"human"``), ``mode`` (the human's, ``"sequential"`` or ``"joystick"``).
 * ``[sensors]``: ``subsets`` (``"2d"``, ``"8d"``, ``"12d"``, ``"all"`` or a name of
   ``[sensors.custom]``, a table of ``name = [signals]``), ``bounds`` (``"physical"`` or
   ``"calibration"``), ``temperatures`` (keep them or not), ``calibration_seconds``,
@@ -52,6 +53,8 @@ from bento_gym.experiment.checks import (
     text,
 )
 from bento_gym.experiment.coders import REPRESENTATIONS, tables
+from bento_gym.human import MODES
+from bento_gym.operator import OPERATORS
 from bento_gym.signals import SENSOR_SUBSETS, SIGNALS, resolve_sensors
 
 __all__ = [
@@ -101,6 +104,10 @@ class StreamsConfig:
     seed); a list sweeps both."""
     session: int = field(default=0, metadata=spec(integer(0)))
     """``reshuffle``: seed of the one simulated session whose trials every stream reorders."""
+    operator: str = field(default="scripted", metadata=spec(choice(OPERATORS)))
+    """Who does the trials: ``"scripted"`` (the paper's routine) or ``"human"``."""
+    mode: str = field(default="sequential", metadata=spec(choice(MODES)))
+    """The human operator's control mode, ``"sequential"`` or ``"joystick"`` (else unused)."""
 
 
 def _custom_subsets(v: Any) -> dict[str, tuple[str, ...]]:

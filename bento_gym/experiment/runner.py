@@ -72,8 +72,10 @@ def _save_run(out: Path, result: dict[str, Any]) -> None:
 
 
 def _check_fingerprint(out: Path, config: ExperimentConfig) -> None:
+    streams = config.streams
     fingerprint = {
-        "trials": config.streams.trials,
+        "trials": streams.trials,
+        "operator": streams.operator + (f"-{streams.mode}" if streams.operator == "human" else ""),
         "gvf": asdict(config.gvf),
         "run": asdict(config.run),
     }
@@ -82,7 +84,8 @@ def _check_fingerprint(out: Path, config: ExperimentConfig) -> None:
     if path.exists():
         before = json.loads(path.read_text())
         for key, value in fingerprint.items():
-            if before.get(key) != value:
+            # An out dir from before operators were recorded holds scripted runs.
+            if before.get(key, "scripted" if key == "operator" else None) != value:
                 raise ValueError(
                     f"--out {out}: was run with a different {key} ({before.get(key)}), "
                     f"so its runs cannot be resumed with {value}; use another --out"
@@ -133,6 +136,8 @@ def _build_streams(
             directory,
             session=config.streams.session,
             jobs=jobs,
+            operator=config.streams.operator,
+            mode=config.streams.mode if config.streams.operator == "human" else None,
         )
         streams |= {(construction, seed): Path(p) for seed, p in zip(seeds, paths, strict=True)}
     return streams
