@@ -28,13 +28,15 @@ Scratch layouts (allocated once by the coder):
   grows with each one).
 - ``fbuf`` float64 or float32: ``[u (d) | block (B) | sample (S) | work (max(S, cap)) |
   cand (cap) | dist (c) | tmp (c) | full (K)]``, ``full`` holding all distances on the exact
-  path only; ``ibuf`` int64: ``[cand_index (cap) | tmp (c)]``.
+  path only; ``ibuf`` int64: ``[cand_index (cap) | tmp (c) | flags]``, ``flags`` viewed as
+  ``max(S, B)`` bytes (rounded up to 8) for the candidate search.
 """
 
 from __future__ import annotations
 
 import numpy as np
 from numba import njit
+from numba.cpython.unsafe.numbers import trailing_zeros
 
 from ._scaling import _clip_scaled
 from .config import CACHE, FASTMATH
@@ -309,21 +311,36 @@ def _kth_smallest(a, n, rank, work):  # pragma: no cover - compiled
 
 
 @njit(cache=CACHE, fastmath=FASTMATH)
-def _collect(dist, n, first, thr, cand, cand_ix, m):  # pragma: no cover - compiled
+def _collect(dist, n, first, thr, cand, cand_ix, m, flags):  # pragma: no cover - compiled
     """Append ``dist[i] <= thr`` (index ``first + i``) to the candidates from position m.
 
-    Branchless: every entry is written and the position advances only for a hit. Returns the
-    new count, or -1 when the buffers might not hold all ``n`` (the caller then falls back).
+    A vectorised pass writes one byte per entry (1 for a hit) into ``flags`` (uint8, at least
+    ``n`` rounded up to 8), then the hits are found eight bytes at a time (a set bit per hit)
+    and only they are written: a few percent of the entries qualify, so this costs about a
+    third of writing every entry branchlessly. Candidates stay in ascending index order.
+    Returns the new count, or -1 when the buffers might not hold all ``n`` (the caller then
+    falls back).
     """
     if m < 0 or m + n > cand.shape[0]:
         return -1
-    # An unsigned position spares numba's negative-index wraparound code: ~1.5x faster here.
-    pos = np.uint64(m)
+    n_words = (n + 7) // 8
     for i in range(n):
-        v = dist[i]
-        cand[pos] = v
-        cand_ix[pos] = first + i
-        pos += np.uint64(v <= thr)
+        flags[i] = dist[i] <= thr
+    for i in range(n, n_words * 8):
+        flags[i] = 0
+    words = flags[: n_words * 8].view(np.uint64)
+    # An unsigned position spares numba's negative-index wraparound code.
+    pos = np.uint64(m)
+    one = np.uint64(1)
+    three = np.uint64(3)
+    for w in range(n_words):
+        word = words[w]
+        while word != 0:
+            i = w * 8 + np.int64(trailing_zeros(word) >> three)
+            cand[pos] = dist[i]
+            cand_ix[pos] = first + i
+            pos += one
+            word &= word - one
     return np.int64(pos)
 
 
@@ -379,6 +396,7 @@ def _skc_encode(x, fparams, protos, iparams, fbuf, ibuf, out):  # pragma: no cov
     full = fbuf[o : o + K]
     cand_ix = ibuf[:cap]
     tmp_ix = ibuf[cap : cap + c]
+    flags = ibuf[cap + c :].view(np.uint8)
     status = _scale_unit(x, fparams, u)
     if status < 0:
         return status
@@ -386,12 +404,12 @@ def _skc_encode(x, fparams, protos, iparams, fbuf, ibuf, out):  # pragma: no cov
     if n_sample < K:
         _sqdist_block(protos, u, 0, n_sample, sample)
         thr = _bracket(sample, n_sample, rank, _BISECTIONS)[1]
-        m = _collect(sample, n_sample, 0, thr, cand, cand_ix, 0)
+        m = _collect(sample, n_sample, 0, thr, cand, cand_ix, 0, flags)
         start = n_sample
         while start < K and m >= 0:
             stop = min((start // n_block + 1) * n_block, K)  # up to the next storage block
             _sqdist_block(protos, u, start, stop, block)
-            m = _collect(block, stop - start, start, thr, cand, cand_ix, m)
+            m = _collect(block, stop - start, start, thr, cand, cand_ix, m, flags)
             start = stop
         if m >= c:
             kth = _kth_smallest(cand, m, c, work)

@@ -251,7 +251,8 @@ class SelectiveKanervaCoder(_PrototypeCoder):
         self._fbuf = np.empty(
             d + BLOCK + self._n_sample + n_work + self._cap + 2 * c + K, dtype=dtype
         )
-        self._ibuf = np.empty(self._cap + c, dtype=np.int64)
+        n_flags = -(-max(self._n_sample, BLOCK) // 8)  # bytes of _collect's flags, in int64
+        self._ibuf = np.empty(self._cap + c + n_flags, dtype=np.int64)
         self._iparams = np.array(
             [K, c, self._n_sample, self._rank, self._cap, self.real_valued], dtype=np.int64
         )

@@ -38,8 +38,10 @@ SKC = {"dims": 12, "n_prototypes": 8000, "eta": 0.025}
 TC = {"dims": 12, "tiles": 4, "tilings": 16, "memory": 2**20}
 STEPS = 20_000
 QUICK_STEPS = 300
-BATCH = 4096
-QUICK_BATCH = 256
+BATCH = 8192
+QUICK_BATCH = 512
+CHUNK = 128
+"""Rows per ``encode_batch`` call (and per floor call): many queries, still a short call."""
 TARGETS = {"numpy": 30.0, "faiss online": 10.0, "pyfixedreps": 2.0, "batch": 2.0, "floor": 3.0}
 
 
@@ -49,9 +51,14 @@ def _time(encode: Callable[[np.ndarray], object], xs: np.ndarray, n: int) -> dic
 
 
 def _time_batch(encode_batch: Callable[[np.ndarray], object], X: np.ndarray) -> dict[str, float]:
-    """Per-observation summary of ``encode_batch(X)`` over a few calls."""
-    summary = summarize_ns(sample_ns(lambda: encode_batch(X), n=5, warmup=1))
-    return {**summary, **{k: summary[k] / len(X) for k in ("median_us", "p99_us", "max_us")}}
+    """Per-observation summary of ``encode_batch`` over the chunks of ``CHUNK`` rows of ``X``.
+
+    Short calls, like the online ones: the median then drops the calls the OS preempted on a
+    shared machine, which one long call could not.
+    """
+    chunks = itertools.cycle([X[i : i + CHUNK] for i in range(0, len(X) - CHUNK + 1, CHUNK)])
+    summary = summarize_ns(sample_ns(lambda: encode_batch(next(chunks)), n=len(X) // CHUNK))
+    return {**summary, **{k: summary[k] / CHUNK for k in ("median_us", "p99_us", "max_us")}}
 
 
 def _row(name: str, ours: dict, peer: str, peer_summary: dict | None, **extra: object) -> dict:
@@ -132,7 +139,7 @@ def _skc(n: int, batch: int, seed: int) -> dict:
                 _time_batch(faiss_peer.encode_batch, X),
             )
         )
-    floor_us = skc_floor_us(ours, X)
+    floor_us = skc_floor_us(ours, X, CHUNK)
     floors = [
         _floor(name, online["median_us"], floor_us, target=TARGETS["floor"]),
         _floor(f"{name} batch", batched["median_us"], floor_us),
@@ -142,7 +149,7 @@ def _skc(n: int, batch: int, seed: int) -> dict:
         "name": name,
         "online_us": online["median_us"],
         "batch_us": batched["median_us"],
-        "batch_rows": batch,
+        "batch_rows": CHUNK,
         "speedup": speedup,
         "target": TARGETS["batch"],
     }
@@ -181,8 +188,8 @@ def _tc(n: int, batch: int, seed: int) -> dict:
         _time(plain_tiles3(memory, tilings, tiles), xs, max(n // 10, 50)),
     )
     floors = [
-        _floor(dense_name, ours_dense["median_us"], tc_floor_us(dense, X)),
-        _floor(hashed_name, ours_hashed["median_us"], tc_floor_us(hashed, X)),
+        _floor(dense_name, ours_dense["median_us"], tc_floor_us(dense, X, CHUNK)),
+        _floor(hashed_name, ours_hashed["median_us"], tc_floor_us(hashed, X, CHUNK)),
     ]
     return {"rows": [rust, plain], "floors": floors}
 

@@ -24,9 +24,6 @@ from representations._tile_kernels import MODE_DENSE, MODE_MODULAR, _tc_encode
 
 __all__ = ["skc_floor_us", "tc_floor_us"]
 
-REPEATS = 5
-"""Timed passes over the observations; the floor is their median per observation."""
-
 
 @njit(cache=True)
 def _skc_floor(X, fparams, protos, K, dist, u, out):  # pragma: no cover - compiled
@@ -49,31 +46,38 @@ def _tc_floor(X, fparams, geom, table, mode, memory, out):  # pragma: no cover -
     return check
 
 
-def _median_us_per_row(run: object, n_rows: int) -> float:
-    run()  # compiles
+def _median_us_per_row(run: object, X: np.ndarray, chunk: int) -> float:
+    """Median over calls of ``run(rows)`` on the chunks of ``chunk`` rows of ``X``, per row.
+
+    Short calls, so that the median drops the ones the OS preempted on a shared machine.
+    """
+    chunks = [X[i : i + chunk] for i in range(0, len(X) - chunk + 1, chunk)]
+    if not chunks:
+        raise ValueError(f"X must have at least chunk={chunk} rows, got {len(X)}")
+    run(chunks[0])  # compiles
     times = []
-    for _ in range(REPEATS):
+    for rows in chunks:
         t0 = time.perf_counter_ns()
-        run()
+        run(rows)
         times.append(time.perf_counter_ns() - t0)
-    return float(np.median(times)) / 1e3 / n_rows
+    return float(np.median(times)) / 1e3 / chunk
 
 
-def skc_floor_us(coder: SelectiveKanervaCoder, X: np.ndarray) -> float:
+def skc_floor_us(coder: SelectiveKanervaCoder, X: np.ndarray, chunk: int = 128) -> float:
     """Microseconds per observation of the SKC floor for ``coder`` over the rows of ``X``."""
     X = np.ascontiguousarray(X, dtype=np.float64)
     dtype = np.float32 if coder.precision == "float32" else np.float64
     dist = np.empty(coder.n_features, dtype=dtype)
     u = np.empty(coder.n_dims, dtype=dtype)
     out = coder.out_buffer()  # one output row, reused, as an online caller would
-    args = (X, coder._fparams, coder._protos, coder.n_features, dist, u, out)
-    return _median_us_per_row(lambda: _skc_floor(*args), X.shape[0])
+    params = (coder._fparams, coder._protos, coder.n_features, dist, u, out)
+    return _median_us_per_row(lambda rows: _skc_floor(rows, *params), X, chunk)
 
 
-def tc_floor_us(coder: TileCoder, X: np.ndarray) -> float:
+def tc_floor_us(coder: TileCoder, X: np.ndarray, chunk: int = 128) -> float:
     """Microseconds per observation of the TC floor for ``coder`` over the rows of ``X``."""
     X = np.ascontiguousarray(X, dtype=np.float64)
     mode, memory = (MODE_DENSE, 0) if coder.memory is None else (MODE_MODULAR, coder.memory)
     out = coder.out_buffer()
-    args = (X, coder._fparams, coder._geom, np.zeros(2, dtype=np.int64), mode, memory, out)
-    return _median_us_per_row(lambda: _tc_floor(*args), X.shape[0])
+    params = (coder._fparams, coder._geom, np.zeros(2, dtype=np.int64), mode, memory, out)
+    return _median_us_per_row(lambda rows: _tc_floor(rows, *params), X, chunk)

@@ -137,7 +137,7 @@ def test_skc_floor_computes_every_distance_of_the_same_prototypes():
         ref += (p[:, j] - v[j]) ** 2
     np.testing.assert_array_equal(dist, ref)
     np.testing.assert_array_equal(out, np.arange(coder.c) + 2)
-    assert floors.skc_floor_us(coder, X) > 0
+    assert floors.skc_floor_us(coder, X, chunk=3) > 0
 
 
 @pytest.mark.parametrize("memory", [None, 2**12])
@@ -151,4 +151,4 @@ def test_tc_floor_is_the_coordinate_and_hash_arithmetic(memory):
     dense = TileCoder(np.zeros(4), np.ones(4), 3, 8).encode(X[-1]).tolist()
     expected = dense if memory is None else [splitmix64(k) % memory for k in dense]
     assert out.tolist() == expected
-    assert floors.tc_floor_us(coder, X) > 0
+    assert floors.tc_floor_us(coder, X, chunk=2) > 0
