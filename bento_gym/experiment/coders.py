@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from bento_gym.experiment.checks import Bad, boolean, ints, list_of, real, spec
+from bento_gym.experiment.checks import Bad, boolean, choice, ints, list_of, real, spec
 from representations import Coder, KanervaCoder, SelectiveKanervaCoder, TileCoder
 
 __all__ = [
@@ -40,6 +40,9 @@ __all__ = [
 
 Params = Mapping[str, Any]
 
+TC_OFFSETS: tuple[str, ...] = ("asymmetric", "knight", "uniform")
+"""Tiling displacements a ``[tile_coding]`` table may sweep."""
+
 OUTPUTS: tuple[str, ...] = ("indices", "indices+values", "ragged")
 """Forms of ``features_batch``'s indices: (T, n) with no values, (T, n) with (T, n) values, or
 the ragged ``(indices_flat, offsets)`` of a coder whose active count varies."""
@@ -58,7 +61,8 @@ class Representation:
     config: type
     """Frozen dataclass of that table (fields carry their checks, see :mod:`.checks`)."""
     params: dict[str, type]
-    """Its parameters, each a column of the results, with the column's type."""
+    """Its parameters, each a column of the results, with the column's type (int, float or
+    str)."""
     expand: Callable[[Any], Iterator[dict[str, Any]]]
     """The table's config -> the parameters of each of its runs."""
     build: Callable[[np.ndarray, np.ndarray, Params], Coder]
@@ -137,6 +141,12 @@ class TileCodingConfig:
     """Number of offset tilings (the active count)."""
     memory: tuple[int, ...] = field(metadata=spec(ints(1)))
     """Hashing memory sizes (features); a tiling with fewer tiles than this is not hashed."""
+    offsets: tuple[str, ...] = field(
+        default=("asymmetric",),
+        metadata=spec(list_of(choice(TC_OFFSETS), "names from " + ", ".join(TC_OFFSETS))),
+    )
+    """Tiling displacements (:class:`representations.TileCoder`): ``"asymmetric"`` (tiles3's
+    1, 3, 5, ...), ``"knight"`` (the paper's footnote 2: 1, 2, 3, ...) or ``"uniform"``."""
 
 
 def tc_tiles(n_features: int, dims: int, tilings: int) -> int:
@@ -154,21 +164,30 @@ register(
         label="TC",
         table="tile_coding",
         config=TileCodingConfig,
-        params={"tiles": int, "tilings": int, "memory": int},
+        params={"tiles": int, "tilings": int, "memory": int, "offsets": str},
         expand=lambda c: (
-            {"tiles": t, "tilings": n, "memory": m}
-            for t, n, m in itertools.product(c.tiles, c.tilings, c.memory)
+            {"tiles": t, "tilings": n, "memory": m, "offsets": o}
+            for o, t, n, m in itertools.product(c.offsets, c.tiles, c.tilings, c.memory)
         ),
         build=lambda low, high, p: TileCoder(
-            low, high, tiles=p["tiles"], tilings=p["tilings"], memory=p["memory"]
+            low,
+            high,
+            tiles=p["tiles"],
+            tilings=p["tilings"],
+            memory=p["memory"],
+            offsets=p.get("offsets", "asymmetric"),
         ),
-        run_id=lambda p: f"tiles{p['tiles']}__tilings{p['tilings']}__mem{p['memory']}",
+        run_id=lambda p: (
+            f"tiles{p['tiles']}__tilings{p['tilings']}__mem{p['memory']}"
+            + ("" if p.get("offsets", "asymmetric") == "asymmetric" else f"__{p['offsets']}")
+        ),
         cost=lambda p, dims: float(p["tilings"] * dims * 10),
         output="indices",
         for_size=lambda dims, n, seed, options: {
             "tiles": tc_tiles(n, dims, options["tilings"]),
             "tilings": options["tilings"],
             "memory": n,
+            "offsets": "asymmetric",
         },
     )
 )

@@ -53,17 +53,18 @@ _STEP_BUDGET_US = STEP_BUDGET_MS * 1e3
 _LEARNER_BYTES_PER_FEATURE = 32
 
 
-def _coder_columns() -> tuple[str, ...]:
-    return tuple(name for name in param_columns() if name != "seed")
+def _coder_columns(results: pd.DataFrame) -> tuple[str, ...]:
+    """Parameter columns of the coders that ``results`` has (older results lack newer ones)."""
+    return tuple(c for c in param_columns() if c != "seed" and c in results.columns)
 
 
-def _config_columns() -> tuple[str, ...]:
-    return ("representation", "dims", *_coder_columns())
+def _config_columns(results: pd.DataFrame) -> tuple[str, ...]:
+    return ("representation", "dims", *_coder_columns(results))
 
 
 def _best_per_size(ok: pd.DataFrame) -> pd.DataFrame:
     """The runs of the lowest-mean-MAE configuration at each representation x dims x size."""
-    rows = ok[list(_config_columns())].itertuples(index=False, name=None)
+    rows = ok[list(_config_columns(ok))].itertuples(index=False, name=None)
     key = pd.Series([str(row) for row in rows], index=ok.index)
     mean = key.map(ok.groupby(key)["mae"].mean())
     best = mean.groupby([ok["representation"], ok["dims"], ok["n_features"]]).idxmin()
@@ -149,7 +150,7 @@ def best_table(results: pd.DataFrame) -> pd.DataFrame:
         One row per representation x dims with the configuration, its feature count, MAE
         mean and standard error over seeds and streams, step time, and diverged-run count.
     """
-    config_cols = list(_config_columns())
+    config_cols = list(_config_columns(results))
     ok = _ok(results)
     stats = (
         ok.groupby(config_cols, dropna=False)
@@ -207,7 +208,7 @@ def _fig4(
     style = {"hue": "coder", "style": "dims", "markers": True, "dashes": False}
     best = _per_stream(_best_per_size(ok), ["coder", "dims", "n_features"], ["mae", x])
     sns.lineplot(data=best, x=x, y="mae", errorbar=_stream_interval, ax=top, **style)
-    configs = ["coder", "dims", "n_features", *_coder_columns()]
+    configs = ["coder", "dims", "n_features", *_coder_columns(ok)]
     steps = _per_stream(ok, configs, ["step_ms", x])
     sns.lineplot(data=steps, x=x, y="step_ms", errorbar=_stream_interval, ax=bottom, **style)
     _baseline_lines(results, top)
@@ -260,7 +261,7 @@ def _trace_figure(results: pd.DataFrame, out: Path, path: Path) -> None:
     for rep, group in ok[ok["dims"] == dims].groupby("representation", sort=True):
         config = best_table(group).iloc[0]
         match = group
-        for col in _coder_columns():
+        for col in _coder_columns(group):
             if col in config.index and pd.notna(config[col]):
                 match = match[match[col] == config[col]]
         run = match.sort_values(["stream", "seed"]).iloc[0]

@@ -56,9 +56,10 @@ BACKENDS: tuple[str, ...] = ("local", "dask")
 def _row_frame(row: dict[str, Any]) -> pd.DataFrame:
     """One results row with fixed dtypes (nullable ints for fields a coder does not have)."""
     frame = pd.DataFrame([row])
+    dtypes = {int: "Int64", float: "float64", str: "string"}
     for col, kind in param_columns().items():
         if col != "seed":
-            frame[col] = frame[col].astype("Int64" if kind is int else "float64")
+            frame[col] = frame[col].astype(dtypes[kind])
     frame["diverged_at"] = frame["diverged_at"].astype("Int64")
     return frame
 
