@@ -6,6 +6,8 @@ differences in the same order, and fast-math would let LLVM reorder those sums.
 
 from __future__ import annotations
 
+import os
+
 import numba
 
 __all__ = [
@@ -21,9 +23,10 @@ __all__ = [
 FASTMATH = False
 """Never reorder floating-point sums (rankings must be reproducible bit for bit)."""
 
-CACHE = not numba.config.BOUNDSCHECK
-"""Cache compiled kernels on disk, except under ``NUMBA_BOUNDSCHECK=1``: numba's cache ignores
-that flag and would load the unchecked machine code."""
+CACHE = not numba.config.BOUNDSCHECK and os.environ.get("BENTO_GYM_NO_CACHE", "") != "1"
+"""Cache compiled kernels on disk, except under ``NUMBA_BOUNDSCHECK=1`` (numba's cache ignores
+that flag and would load the unchecked machine code) or ``BENTO_GYM_NO_CACHE=1`` (the cache
+loads pickled index files, so its directory must be trusted)."""
 
 BLOCK = 4096
 """Prototypes per storage block: long sequential runs per dimension for the prefetcher, and the
