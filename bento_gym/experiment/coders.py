@@ -63,7 +63,8 @@ class Representation:
     build: Callable[[np.ndarray, np.ndarray, Params], Coder]
     """``(low, high, params) -> coder``."""
     run_id: Callable[[Params], str]
-    """The parameters' part of a run id (file-name safe)."""
+    """The parameters' part of a run id (file-name safe; floats by :func:`repr`, exact, so that
+    distinct parameters give distinct ids)."""
     cost: Callable[[Params, int], float]
     """Rough relative cost of a run at a dimension (to start expensive runs first)."""
     output: str
@@ -212,7 +213,7 @@ def _skc(name: str, label: str, real_valued: bool) -> Representation:
         build=lambda low, high, p: SelectiveKanervaCoder(
             low, high, p["prototypes"], p["eta"], p["seed"], real_valued=real_valued
         ),
-        run_id=lambda p: f"K{p['prototypes']}__eta{p['eta']:g}__seed{p['seed']}",
+        run_id=lambda p: f"K{p['prototypes']}__eta{p['eta']!r}__seed{p['seed']}",
         cost=lambda p, dims: float(p["prototypes"] * (dims + 2)),
         output="indices+values" if real_valued else "indices",
         bytes_per_feature=_prototype_bytes,
@@ -257,7 +258,7 @@ register(
             for k, r, seed in itertools.product(c.prototypes, c.radius, c.seeds)
         ),
         build=lambda low, high, p: KanervaCoder(low, high, p["prototypes"], p["radius"], p["seed"]),
-        run_id=lambda p: f"K{p['prototypes']}__r{p['radius']:g}__seed{p['seed']}",
+        run_id=lambda p: f"K{p['prototypes']}__r{p['radius']!r}__seed{p['seed']}",
         cost=lambda p, dims: float(p["prototypes"] * (dims + 2)),
         output="ragged",
         bytes_per_feature=_prototype_bytes,

@@ -92,8 +92,11 @@ def expand(config: ExperimentConfig) -> list[RunSpec]:
 
     Returns:
         One spec per run; run ids are unique.
+
+    Raises:
+        ValueError: Two distinct runs would get one id (naming both).
     """
-    return [
+    specs = [
         RunSpec(
             representation=entry.name,
             params=tuple(params.items()),
@@ -109,3 +112,13 @@ def expand(config: ExperimentConfig) -> list[RunSpec]:
         for sensors in config.sensors.subsets
         for stream in config.streams.seeds
     ]
+    seen: dict[str, RunSpec] = {}
+    for spec in specs:
+        other = seen.setdefault(spec.run_id, spec)
+        if other is not spec:
+            raise ValueError(
+                f"run id {spec.run_id!r} is shared by {other.representation} {other.coder_params} "
+                f"and {spec.representation} {spec.coder_params}; their rows would overwrite "
+                "each other"
+            )
+    return specs
