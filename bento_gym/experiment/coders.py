@@ -22,6 +22,7 @@ import numpy as np
 
 from bento_gym.experiment.checks import Bad, boolean, ints, list_of, real, spec
 from representations import Coder, KanervaCoder, SelectiveKanervaCoder, TileCoder
+from representations.config import TABLE_LOAD
 
 __all__ = [
     "OUTPUTS",
@@ -30,6 +31,7 @@ __all__ = [
     "Representation",
     "SelectiveKanervaConfig",
     "TileCodingConfig",
+    "ball_fraction",
     "mean_active",
     "param_columns",
     "register",
@@ -69,6 +71,10 @@ class Representation:
     """Rough relative cost of a run at a dimension (to start expensive runs first)."""
     output: str
     """One of :data:`OUTPUTS`."""
+    features: Callable[[Params, int], int]
+    """``(params, dims) -> n_features`` of the coder, without building it (memory estimates)."""
+    active: Callable[[Params, int], float]
+    """``(params, dims) ->`` expected active features per step (memory estimates)."""
     bytes_per_feature: Callable[[int], int] = field(default=lambda dims: 0)
     """Memory the coder holds per feature at a dimension, beyond the learner's."""
     for_size: Callable[[int, int, int, Params], dict[str, Any]] | None = None
@@ -118,6 +124,17 @@ def _prototype_bytes(dims: int) -> int:
     return 8 * dims
 
 
+def ball_fraction(radius: float, dims: int) -> float:
+    """Volume of a ``dims``-ball of ``radius``, capped at 1.
+
+    About the fraction of the unit cube's prototypes within ``radius`` of a point (less near
+    the cube's faces).
+    """
+    log_volume = (dims / 2) * math.log(math.pi) + dims * math.log(radius)
+    log_volume -= math.lgamma(dims / 2 + 1)
+    return math.exp(min(log_volume, 0.0))
+
+
 # --- tile coding -----------------------------------------------------------------------------
 
 
@@ -142,6 +159,15 @@ def tc_tiles(n_features: int, dims: int, tilings: int) -> int:
     return max(2, math.ceil((n_features / tilings) ** (1.0 / dims) - 1e-9))
 
 
+_MAX_TILES = 2**31
+"""Most tiles per dimension (the coders' kernels index tiles with C integers)."""
+
+
+def _check_tc(config: TileCodingConfig) -> None:
+    if max(config.tiles) > _MAX_TILES:
+        raise Bad(f"tiles: expected ints <= 2**31, got {max(config.tiles)}")
+
+
 register(
     Representation(
         name="tc",
@@ -159,11 +185,15 @@ register(
         run_id=lambda p: f"tiles{p['tiles']}__tilings{p['tilings']}__mem{p['memory']}",
         cost=lambda p, dims: float(p["tilings"] * dims * 10),
         output="indices",
+        features=lambda p, dims: p["memory"],
+        active=lambda p, dims: p["tilings"],
+        bytes_per_feature=lambda dims: 16 * 2 * TABLE_LOAD,
         for_size=lambda dims, n, seed, options: {
             "tiles": tc_tiles(n, dims, options["tilings"]),
             "tilings": options["tilings"],
             "memory": n,
         },
+        check=_check_tc,
     )
 )
 
@@ -216,6 +246,8 @@ def _skc(name: str, label: str, real_valued: bool) -> Representation:
         run_id=lambda p: f"K{p['prototypes']}__eta{p['eta']!r}__seed{p['seed']}",
         cost=lambda p, dims: float(p["prototypes"] * (dims + 2)),
         output="indices+values" if real_valued else "indices",
+        features=lambda p, dims: p["prototypes"],
+        active=lambda p, dims: math.floor(p["prototypes"] * p["eta"]),
         bytes_per_feature=_prototype_bytes,
         for_size=lambda dims, n, seed, options: {
             "prototypes": n,
@@ -261,6 +293,8 @@ register(
         run_id=lambda p: f"K{p['prototypes']}__r{p['radius']!r}__seed{p['seed']}",
         cost=lambda p, dims: float(p["prototypes"] * (dims + 2)),
         output="ragged",
+        features=lambda p, dims: p["prototypes"],
+        active=lambda p, dims: p["prototypes"] * ball_fraction(p["radius"], dims),
         bytes_per_feature=_prototype_bytes,
     )
 )

@@ -15,7 +15,7 @@ from bento_gym.experiment.coders import REPRESENTATIONS, Representation, param_c
 from bento_gym.experiment.config import ExperimentConfig, GVFConfig, RunOptions
 from bento_gym.signals import SENSOR_SUBSETS
 
-__all__ = ["RunSpec", "expand"]
+__all__ = ["RunSpec", "expand", "grid_size"]
 
 
 @dataclass(frozen=True)
@@ -82,6 +82,16 @@ class RunSpec:
             "alpha": self.gvf.alpha,
             "alpha_per_active": self.gvf.alpha_per_active,
         }
+
+
+def grid_size(config: ExperimentConfig) -> int:
+    """Number of runs of a config, counted without building them (instant for any grid)."""
+    per_subset_and_stream = sum(
+        sum(1 for _ in entry.expand(config.tables[entry.table]))
+        for entry in REPRESENTATIONS.values()
+        if entry.table in config.tables
+    )
+    return per_subset_and_stream * len(config.sensors.subsets) * len(config.streams.seeds)
 
 
 def expand(config: ExperimentConfig) -> list[RunSpec]:

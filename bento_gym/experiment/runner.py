@@ -3,17 +3,23 @@
 Layout of a results directory ``DIR``:
 
 * ``DIR/experiment.json``: the fields that change a run's numbers but not its id (trials,
-  the GVF, the run options); resuming with different ones is refused.
+  the GVF, the run options) and the model and package versions; resuming with different
+  settings is refused (see :mod:`~bento_gym.experiment.identity`).
+* ``DIR/.lock``: held (``flock``) by the sweep writing ``DIR``; a second one is refused.
 * ``DIR/streams/``: the simulated streams, one Parquet file per seed (cached).
-* ``DIR/runs/<run_id>.parquet``: one results row per finished run, written atomically
-  (temporary file, then :func:`os.replace`) the moment the run finishes; its prediction trace
-  is in ``DIR/traces/<run_id>.parquet`` (and its whole log in ``DIR/logs/`` if asked), written
-  before the row, so an existing row means a complete run.
+* ``DIR/runs/<run_id>.parquet``: one results row per finished run, written atomically and
+  durably (:func:`bento_gym.files.atomic_path`) the moment the run finishes, with its spec's
+  ``fingerprint``; its prediction trace is in ``DIR/traces/<run_id>.parquet`` (and its whole
+  log in ``DIR/logs/`` if asked), written before the row, so a row that reads back with its
+  fingerprint means a complete run. A run that raises, or whose worker dies 3 times, gets a
+  row with ``failed`` true and its ``error``, and the sweep goes on.
 * ``DIR/results.parquet``: all rows of the grid, in grid order, assembled at the end.
 
 A sweep killed at any point is resumed by running the same command again: runs whose row
-exists are skipped, the others are run. Ctrl-C or SIGTERM (a batch scheduler's stop) ends a
-local sweep cleanly: queued runs are cancelled and the workers shut down.
+reads back with a matching fingerprint are skipped, the others (failed ones too) are run.
+Local workers die with the driver, even on SIGKILL (:mod:`bento_gym.workers`). Ctrl-C or
+SIGTERM (a batch scheduler's stop) ends a local sweep cleanly: queued runs are cancelled and
+the workers shut down.
 
 Both backends call the same :func:`~bento_gym.experiment.tasks.run_task`; results are written
 by the driver process, so a remote cluster needs no shared file system (streams are sent to
@@ -22,33 +28,36 @@ the workers once).
 
 from __future__ import annotations
 
-import concurrent.futures as cf
 import contextlib
-import json
 import os
 import signal
 import sys
 import threading
 import uuid
 from collections.abc import Callable, Iterable, Iterator
-from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
 from tqdm import tqdm
 
+from bento_gym.checksums import file_sha256
+from bento_gym.experiment.budget import check_memory
 from bento_gym.experiment.coders import param_columns
 from bento_gym.experiment.config import ExperimentConfig
-from bento_gym.experiment.grid import RunSpec, expand
+from bento_gym.experiment.grid import RunSpec, expand, grid_size
+from bento_gym.experiment.identity import check_experiment, fingerprint, row_is_done
 from bento_gym.experiment.tasks import run_task
-from bento_gym.files import atomic_path, write_parquet_atomic
+from bento_gym.files import clean_stale_temps, exclusive_dir, write_parquet_atomic
 from bento_gym.recording import simulate_streams
-from bento_gym.streams import read_stream
+from bento_gym.streams import read_stream, read_stream_metadata
+from bento_gym.workers import run_pool
 
 __all__ = ["BACKENDS", "read_results", "run_experiment"]
 
 BACKENDS: tuple[str, ...] = ("local", "dask")
+RETRIES = 2
+"""Further attempts of a run whose local worker died (then it is recorded as failed)."""
 
 
 def _row_frame(row: dict[str, Any]) -> pd.DataFrame:
@@ -61,32 +70,35 @@ def _row_frame(row: dict[str, Any]) -> pd.DataFrame:
     return frame
 
 
-def _save_run(out: Path, result: dict[str, Any]) -> None:
+def _failed(spec: RunSpec, error: str) -> dict[str, Any]:
+    """The result of a run that did not finish: its fields, ``failed`` and the ``error``."""
+    row = spec.fields() | {"diverged": False, "diverged_at": None}
+    return {"row": row | {"failed": True, "error": error}, "trace": None, "log": None}
+
+
+def _attempt(spec: RunSpec, stream: Any) -> dict[str, Any]:
+    """:func:`run_task`, with an exception turned into a failed result (the sweep goes on)."""
+    try:
+        result = run_task(spec, stream)
+    except Exception as exc:  # recorded in the row, not lost
+        return _failed(spec, f"{type(exc).__name__}: {exc}".splitlines()[0])
+    result["row"] |= {"failed": False, "error": ""}
+    return result
+
+
+def _save_run(out: Path, result: dict[str, Any], prints: dict[str, str]) -> None:
     run_id = result["row"]["run_id"]
-    write_parquet_atomic(result["trace"], out / "traces" / f"{run_id}.parquet")
+    if result["trace"] is not None:
+        write_parquet_atomic(result["trace"], out / "traces" / f"{run_id}.parquet")
     if result["log"] is not None:
         write_parquet_atomic(result["log"], out / "logs" / f"{run_id}.parquet")
-    write_parquet_atomic(_row_frame(result["row"]), out / "runs" / f"{run_id}.parquet")
+    row = result["row"] | {"fingerprint": prints[run_id]}
+    write_parquet_atomic(_row_frame(row), out / "runs" / f"{run_id}.parquet")
 
 
-def _check_fingerprint(out: Path, config: ExperimentConfig) -> None:
-    fingerprint = {
-        "trials": config.streams.trials,
-        "gvf": asdict(config.gvf),
-        "run": asdict(config.run),
-    }
-    path = out / "experiment.json"
-    if path.exists():
-        before = json.loads(path.read_text())
-        for key, value in fingerprint.items():
-            if before.get(key) != value:
-                raise ValueError(
-                    f"--out {out}: was run with a different {key} ({before.get(key)}), "
-                    f"so its runs cannot be resumed with {value}; use another --out"
-                )
-        return
-    with atomic_path(path) as tmp:
-        tmp.write_text(json.dumps(fingerprint, indent=2) + "\n")
+def _stream_hash(path: Path) -> str:
+    """The content hash a stream file was written with, else the hash of its bytes."""
+    return read_stream_metadata(path).get("sha256") or file_sha256(path)
 
 
 def _check_stream_lengths(config: ExperimentConfig, streams: dict[int, Path]) -> None:
@@ -130,16 +142,16 @@ def _run_local(
 ) -> None:
     if jobs == 1:
         for spec in pending:
-            on_done(run_task(spec, streams[spec.stream]))
+            on_done(_attempt(spec, streams[spec.stream]))
         return
-    with cf.ProcessPoolExecutor(max_workers=jobs) as pool:
-        futures = [pool.submit(run_task, spec, streams[spec.stream]) for spec in pending]
-        try:
-            for future in cf.as_completed(futures):
-                on_done(future.result())
-        except BaseException:
-            pool.shutdown(wait=True, cancel_futures=True)
-            raise
+    run_pool(
+        _attempt,
+        [(spec, streams[spec.stream]) for spec in pending],
+        jobs,
+        lambda i, result: on_done(result),
+        lambda i, error: on_done(_failed(pending[i], error)),
+        retries=RETRIES,
+    )
 
 
 def _run_dask(
@@ -160,7 +172,7 @@ def _run_dask(
         # Unique keys: another sweep on the same cluster may have runs with the same ids.
         session = uuid.uuid4().hex[:12]
         futures = [
-            client.submit(run_task, spec, data[spec.stream], key=f"{spec.run_id}-{session}")
+            client.submit(_attempt, spec, data[spec.stream], key=f"{spec.run_id}-{session}")
             for spec in pending
         ]
         try:
@@ -202,6 +214,7 @@ def run_experiment(
     scheduler: str | None = None,
     progress: bool = True,
     streams_dir: str | Path | None = None,
+    memory_gib: float | None = None,
 ) -> pd.DataFrame:
     """Run every run of a config not yet finished in ``out``; return all its rows.
 
@@ -214,13 +227,16 @@ def run_experiment(
         scheduler: Address of a running Dask scheduler (``tcp://HOST:PORT``), for ``"dask"``.
         progress: Show a progress bar with ETA on stderr.
         streams_dir: Where simulated streams are cached (default ``out/streams``).
+        memory_gib: Most memory one run may need (default: half the machine's RAM); runs
+            estimated above it are refused before anything runs.
 
     Returns:
         ``out/results.parquet``'s contents: one row per run of the grid, in grid order.
 
     Raises:
-        ValueError: Bad ``jobs``, ``backend`` or ``scheduler``, or ``out`` holds runs of a
-            config with different learner settings.
+        ValueError: Bad ``jobs``, ``backend`` or ``scheduler``, a run needs more than
+            ``memory_gib``, ``out`` is in use by another sweep, or ``out`` holds runs of a
+            config with different learner settings (or rows without ``experiment.json``).
     """
     if backend not in BACKENDS:
         raise ValueError(f"backend: expected one of {', '.join(BACKENDS)}, got {backend!r}")
@@ -231,8 +247,27 @@ def run_experiment(
     if not isinstance(jobs, int) or isinstance(jobs, bool) or jobs < 1:
         raise ValueError(f"jobs: expected an int >= 1, got {jobs!r}")
     out = Path(out)
-    _check_fingerprint(out, config)
+    if progress:
+        print(f"grid: {grid_size(config)} runs", file=sys.stderr)
     specs = expand(config)
+    check_memory(specs, memory_gib)
+    with exclusive_dir(out):
+        for folder in (out, out / "runs", out / "traces", out / "logs"):
+            clean_stale_temps(folder)
+        check_experiment(out, config)
+        return _sweep(config, out, specs, jobs, backend, scheduler, progress, streams_dir)
+
+
+def _sweep(
+    config: ExperimentConfig,
+    out: Path,
+    specs: list[RunSpec],
+    jobs: int,
+    backend: str,
+    scheduler: str | None,
+    progress: bool,
+    streams_dir: str | Path | None,
+) -> pd.DataFrame:
     seeds = list(config.streams.seeds)
     if progress:
         print(
@@ -244,7 +279,11 @@ def run_experiment(
     )
     streams = dict(zip(seeds, (Path(p) for p in paths), strict=True))
     _check_stream_lengths(config, streams)
-    pending = [s for s in specs if not (out / "runs" / f"{s.run_id}.parquet").exists()]
+    hashes = {seed: _stream_hash(path) for seed, path in streams.items()}
+    prints = {s.run_id: fingerprint(s, hashes[s.stream]) for s in specs}
+    pending = [
+        s for s in specs if not row_is_done(out / "runs" / f"{s.run_id}.parquet", prints[s.run_id])
+    ]
     pending.sort(key=lambda s: -s.cost)
     bar = tqdm(
         total=len(specs),
@@ -257,7 +296,7 @@ def run_experiment(
     )
 
     def on_done(result: dict[str, Any]) -> None:
-        _save_run(out, result)
+        _save_run(out, result, prints)
         bar.update()
 
     with bar, _sigterm_as_interrupt():

@@ -52,6 +52,8 @@ UNIFORM = coders.Representation(
     run_id=lambda p: f"tiles{p['tiles']}__tilings{p['tilings']}",
     cost=lambda p, dims: float(p["tilings"]),
     output="indices",
+    features=lambda p, dims: p["tilings"] * (p["tiles"] + 1) ** dims,
+    active=lambda p, dims: p["tilings"],
 )
 
 

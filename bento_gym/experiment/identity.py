@@ -1,0 +1,117 @@
+"""What a results directory holds, checked before it is resumed.
+
+* ``DIR/experiment.json`` records the settings that change a run's numbers but not its id
+  (trials, the GVF, the run options), the simulator's model version and the package version.
+  Resuming with other settings is refused; a directory that holds rows but no
+  ``experiment.json`` is refused (its rows' settings are unknown).
+* Each results row carries a ``fingerprint``: a SHA-256 of its whole spec, the model version
+  and its stream's content hash. On resume a row counts as done only if it reads back and its
+  fingerprint matches; anything else (truncated, empty, foreign, older model or stream, a failed
+  run) is run again.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import importlib.metadata
+import json
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+from bento_gym.arm import MODEL_VERSION
+from bento_gym.experiment.config import ExperimentConfig
+from bento_gym.experiment.grid import RunSpec
+from bento_gym.files import atomic_path
+
+__all__ = ["check_experiment", "fingerprint", "package_version", "row_is_done"]
+
+
+def package_version() -> str:
+    """The installed bento-gym version (``"unknown"`` if it is not installed)."""
+    try:
+        return importlib.metadata.version("bento-gym")
+    except importlib.metadata.PackageNotFoundError:
+        return "unknown"
+
+
+def _settings(config: ExperimentConfig) -> dict[str, Any]:
+    return {"trials": config.streams.trials, "gvf": asdict(config.gvf), "run": asdict(config.run)}
+
+
+def _read_json_object(path: Path) -> dict[str, Any]:
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ValueError(
+            f"{path}: not valid JSON ({exc}); delete it or use another --out"
+        ) from None
+    if not isinstance(data, dict):
+        raise ValueError(
+            f"{path}: expected a JSON object, got {type(data).__name__}; "
+            "delete it or use another --out"
+        )
+    return data
+
+
+def check_experiment(out: Path, config: ExperimentConfig) -> None:
+    """Refuse to resume ``out`` with other settings; record the settings of a new one.
+
+    The model and package versions are updated when they change (rows of the old model are
+    then recomputed, their fingerprints no longer matching).
+
+    Raises:
+        ValueError: ``experiment.json`` is unreadable, is not an object or holds other
+            settings, or ``out/runs`` holds rows but there is no ``experiment.json``.
+    """
+    path = out / "experiment.json"
+    record = _settings(config)
+    if path.exists():
+        before = _read_json_object(path)
+        for key, value in record.items():
+            if before.get(key) != value:
+                raise ValueError(
+                    f"--out {out}: was run with a different {key} ({before.get(key)}), "
+                    f"so its runs cannot be resumed with {value}; use another --out"
+                )
+    elif any((out / "runs").glob("*.parquet")):
+        raise ValueError(
+            f"--out {out}: holds rows in runs/ but no experiment.json, so their settings are "
+            "unknown; use another --out"
+        )
+    else:
+        before = {}
+    record |= {"model_version": MODEL_VERSION, "package_version": package_version()}
+    if before != record:
+        with atomic_path(path) as tmp:
+            tmp.write_text(json.dumps(record, indent=2) + "\n")
+
+
+@functools.lru_cache(maxsize=64)
+def _shared(gvf: Any, options: Any, trials: int) -> str:
+    """The fields many runs share, as JSON (computed once per grid, not once per run)."""
+    data = {"gvf": asdict(gvf), "run": asdict(options), "trials": trials, "model": MODEL_VERSION}
+    return json.dumps(data, sort_keys=True)
+
+
+def fingerprint(spec: RunSpec, stream_hash: str) -> str:
+    """SHA-256 (hex) of a run's whole spec, the model version and its stream's content hash."""
+    own = [spec.representation, list(spec.params), spec.sensors, spec.stream, stream_hash]
+    text = _shared(spec.gvf, spec.options, spec.trials) + json.dumps(own)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def row_is_done(path: Path, expected: str) -> bool:
+    """Whether the row file ``path`` reads back as one finished row with that fingerprint."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    try:
+        table = pq.read_table(path)
+    except (OSError, pa.ArrowException):  # missing, truncated, empty or not Parquet
+        return False
+    if table.num_rows != 1 or "fingerprint" not in table.column_names:
+        return False
+    row = table.slice(0, 1).to_pylist()[0]
+    return row["fingerprint"] == expected and not row.get("failed", False)

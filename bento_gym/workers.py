@@ -1,0 +1,146 @@
+"""A local process pool whose workers die with their driver and whose dead workers are retried.
+
+:func:`run_pool` calls one function on many argument tuples in worker processes, one task per
+worker at a time, so the driver always knows which task a worker holds:
+
+* A worker that dies (``os._exit``, a segfault, the OOM killer's SIGKILL) is replaced and its
+  task is run again, at most ``retries`` more times; then the task is reported as failed
+  (``on_failed``) and the others go on.
+* Workers exit when the driver dies, even by SIGKILL: ``prctl(PR_SET_PDEATHSIG, SIGKILL)``
+  on Linux, and a thread that watches the parent pid (any POSIX system) as a fallback.
+* Ctrl-C or an exception in a callback stops every worker before it propagates.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import multiprocessing as mp
+import os
+import signal
+import sys
+import threading
+import time
+from collections.abc import Callable, Sequence
+from multiprocessing.connection import Connection, wait
+from typing import Any
+
+__all__ = ["die_with_parent", "run_pool"]
+
+_PR_SET_PDEATHSIG = 1
+_WATCH_SECONDS = 0.5
+
+
+def die_with_parent(parent: int) -> None:
+    """Make this process exit when the process ``parent`` (its parent) dies.
+
+    Args:
+        parent: The parent's pid, as seen by the parent before it started this process.
+    """
+    if sys.platform.startswith("linux"):
+        with contextlib.suppress(OSError, AttributeError):
+            ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    if os.getppid() != parent:  # died before the prctl took effect
+        os._exit(1)
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(_WATCH_SECONDS)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="parent-watch", daemon=True).start()
+
+
+def _serve(conn: Connection, parent: int, fn: Callable[..., Any]) -> None:
+    """A worker's loop: receive ``(index, args)``, send back ``(index, fn(*args))``."""
+    die_with_parent(parent)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the driver handles Ctrl-C and stops us
+    while True:
+        try:
+            item = conn.recv()
+        except EOFError:
+            return
+        if item is None:
+            return
+        index, args = item
+        conn.send((index, fn(*args)))
+
+
+class _Worker:
+    def __init__(self, ctx: Any, fn: Callable[..., Any]) -> None:
+        self.conn, child = ctx.Pipe()
+        self.process = ctx.Process(target=_serve, args=(child, os.getpid(), fn), daemon=True)
+        self.process.start()
+        child.close()
+        self.task: int | None = None
+
+    def stop(self) -> None:
+        with contextlib.suppress(OSError):
+            self.conn.close()
+        if self.process.is_alive():
+            self.process.kill()
+        self.process.join()
+
+
+def run_pool(
+    fn: Callable[..., Any],
+    tasks: Sequence[tuple[Any, ...]],
+    jobs: int,
+    on_done: Callable[[int, Any], None],
+    on_failed: Callable[[int, str], None],
+    *,
+    retries: int = 2,
+) -> None:
+    """Run ``fn(*tasks[i])`` for every ``i`` in ``jobs`` worker processes.
+
+    Args:
+        fn: A picklable function (a module-level one); exceptions it raises end the pool, so
+            catch what should not (see :func:`bento_gym.experiment.tasks` callers).
+        tasks: Argument tuples.
+        jobs: Worker processes (>= 1).
+        on_done: ``(i, result)``, called in this process as each task finishes.
+        on_failed: ``(i, message)``, called when task ``i``'s worker died ``retries + 1`` times.
+        retries: Further attempts of a task whose worker died.
+    """
+    ctx = mp.get_context()
+    queue = list(range(len(tasks)))[::-1]
+    deaths = [0] * len(tasks)
+    workers: list[_Worker] = []
+    try:
+        while queue or any(w.task is not None for w in workers):
+            for worker in [w for w in workers if w.task is None and not w.process.is_alive()]:
+                worker.stop()  # died after sending its last result
+                workers.remove(worker)
+            while queue and len(workers) < min(jobs, len(tasks)):
+                workers.append(_Worker(ctx, fn))
+            for worker in workers:
+                if worker.task is None and queue:
+                    worker.task = queue.pop()
+                    worker.conn.send((worker.task, tasks[worker.task]))
+            busy = {w.conn: w for w in workers if w.task is not None}
+            busy |= {w.process.sentinel: w for w in workers if w.task is not None}
+            for ready in wait(list(busy)):
+                worker = busy[ready]
+                if worker.task is None:  # its pipe and its sentinel were both ready
+                    continue
+                try:
+                    index, result = worker.conn.recv()
+                except (EOFError, OSError):
+                    index, worker.task = worker.task, None
+                    worker.stop()
+                    code = worker.process.exitcode
+                    workers.remove(worker)
+                    deaths[index] += 1
+                    if deaths[index] > retries:
+                        on_failed(index, f"its worker died {deaths[index]} times (exit {code})")
+                    else:
+                        queue.append(index)
+                    continue
+                worker.task = None
+                on_done(index, result)
+        for worker in workers:
+            with contextlib.suppress(OSError):
+                worker.conn.send(None)
+    finally:
+        for worker in workers:
+            worker.stop()

@@ -1,0 +1,82 @@
+"""Local worker pool: dead workers are retried then reported, workers die with their driver."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from bento_gym.workers import run_pool
+
+
+def square_or_die(x, marker):
+    """x squared; x < 0 kills its worker every time, x == 0 only on the first attempt."""
+    if x < 0 or (x == 0 and not os.path.exists(marker)):
+        Path(marker).touch()
+        os._exit(3)
+    return x * x
+
+
+def test_dead_workers_are_retried_then_reported(tmp_path):
+    marker = str(tmp_path / "died")
+    tasks = [(x, marker) for x in (1, 0, -1, 2, 3)]
+    done, failed = {}, {}
+    run_pool(square_or_die, tasks, 2, done.__setitem__, failed.__setitem__, retries=2)
+    assert done == {0: 1, 1: 0, 3: 4, 4: 9}  # task 1 died once, then passed on its retry
+    assert list(failed) == [2]
+    assert "died 3 times" in failed[2] and "exit 3" in failed[2]
+
+
+def test_a_callback_error_stops_the_workers():
+    def boom(i, result):
+        raise RuntimeError("callback")
+
+    with pytest.raises(RuntimeError, match="callback"):
+        run_pool(square_or_die, [(1, "x"), (2, "x")], 2, boom, lambda i, m: None)
+
+
+DRIVER = """
+import os, sys, time
+from bento_gym.workers import run_pool
+
+def sleeper(directory, i):
+    open(os.path.join(directory, str(os.getpid())), "w").close()
+    time.sleep(60)
+
+run_pool(sleeper, [(sys.argv[1], i) for i in range(3)], 3, print, print)
+"""
+
+
+def _gone(pid):
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except FileNotFoundError:
+        return True
+    return state in ("Z", "X")
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+def test_kill_9_of_the_driver_leaves_no_worker(tmp_path):
+    script = tmp_path / "driver.py"
+    script.write_text(DRIVER)
+    (tmp_path / "pids").mkdir()
+    driver = subprocess.Popen([sys.executable, str(script), str(tmp_path / "pids")])
+    deadline = time.monotonic() + 30
+    while len(list((tmp_path / "pids").iterdir())) < 3:
+        assert time.monotonic() < deadline, "workers did not start"
+        assert driver.poll() is None
+        time.sleep(0.05)
+    pids = [int(p.name) for p in (tmp_path / "pids").iterdir()]
+    assert all(not _gone(pid) for pid in pids)
+    os.kill(driver.pid, signal.SIGKILL)
+    driver.wait()
+    deadline = time.monotonic() + 5
+    while not all(_gone(pid) for pid in pids) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    survivors = [pid for pid in pids if not _gone(pid)]
+    for pid in survivors:
+        os.kill(pid, signal.SIGKILL)
+    assert not survivors
