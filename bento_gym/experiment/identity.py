@@ -89,16 +89,16 @@ def check_experiment(out: Path, config: ExperimentConfig) -> None:
 
 
 @functools.lru_cache(maxsize=64)
-def _shared(gvf: Any, options: Any, trials: int) -> str:
+def _shared(gvf: Any, options: Any, trials: int, model: str) -> str:
     """The fields many runs share, as JSON (computed once per grid, not once per run)."""
-    data = {"gvf": asdict(gvf), "run": asdict(options), "trials": trials, "model": MODEL_VERSION}
+    data = {"gvf": asdict(gvf), "run": asdict(options), "trials": trials, "model": model}
     return json.dumps(data, sort_keys=True)
 
 
 def fingerprint(spec: RunSpec, stream_hash: str) -> str:
     """SHA-256 (hex) of a run's whole spec, the model version and its stream's content hash."""
     own = [spec.representation, list(spec.params), spec.sensors, spec.stream, stream_hash]
-    text = _shared(spec.gvf, spec.options, spec.trials) + json.dumps(own)
+    text = _shared(spec.gvf, spec.options, spec.trials, MODEL_VERSION) + json.dumps(own)
     return hashlib.sha256(text.encode()).hexdigest()
 
 
