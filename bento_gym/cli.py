@@ -1,8 +1,9 @@
 """The ``bento-gym`` command line: one subcommand per module in :mod:`bento_gym.commands`.
 
 Each subcommand module defines ``HELP`` (one line), ``configure(parser)`` adding its
-arguments, and ``main(args) -> int``. A ``ValueError`` or ``FileNotFoundError``
-raised by a subcommand is bad input: it is printed as one line, with exit code 2.
+arguments, and ``main(args) -> int``. A ``ValueError`` or an ``OSError`` (a missing file, a
+read-only or full disk, a directory given as a file, an unreachable scheduler) raised by a
+subcommand is printed as one line, with exit code 2.
 """
 
 from __future__ import annotations
@@ -42,8 +43,9 @@ def main(argv: list[str] | None = None) -> int:
     args = _build_parser().parse_args(argv)
     try:
         return int(args._module.main(args) or 0)
-    except (ValueError, FileNotFoundError) as exc:  # bad input: one line, no traceback
-        print(f"bento-gym {args.command}: error: {exc}", file=sys.stderr)
+    except (ValueError, OSError) as exc:  # bad input or environment: one line, no traceback
+        message = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        print(f"bento-gym {args.command}: error: {message}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"bento-gym {args.command}: interrupted", file=sys.stderr)

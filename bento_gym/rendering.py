@@ -6,6 +6,7 @@ display.
 
 from __future__ import annotations
 
+import importlib.util
 import os
 from pathlib import Path
 
@@ -41,6 +42,11 @@ def render_trials(
         raise ValueError(f"--fps must divide {CONTROL_HZ} (1, 2, 3, 5, 6, 10, 15, 30), got {fps}")
     if not (16 <= width <= 1920 and 16 <= height <= 1080):
         raise ValueError(f"--width/--height must be in 16..1920 / 16..1080, got {width}x{height}")
+    if path.suffix.lower() == ".mp4" and importlib.util.find_spec("imageio_ffmpeg") is None:
+        raise ValueError(
+            f"--out {path.name}: a video needs imageio's ffmpeg plugin: "
+            "pip install 'imageio[ffmpeg]' (or write a .gif)"
+        )
     os.environ.setdefault("MUJOCO_GL", "egl")
     import imageio.v3 as iio
 

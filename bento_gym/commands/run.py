@@ -25,6 +25,12 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--streams-dir", default=None, help="cache of simulated streams (default: OUT/streams)"
     )
+    parser.add_argument(
+        "--memory-gib",
+        type=float,
+        default=None,
+        help="refuse runs estimated to need more (default: half the machine's RAM)",
+    )
     parser.add_argument("--no-figures", action="store_true", help="skip figures and tables")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
 
@@ -42,8 +48,11 @@ def main(args: argparse.Namespace) -> int:
         scheduler=args.scheduler,
         progress=not args.quiet,
         streams_dir=args.streams_dir,
+        memory_gib=args.memory_gib,
     )
-    print(f"{len(results)} runs ({int(results['diverged'].sum())} diverged) -> {args.out}")
+    failed = int(results["failed"].sum())
+    diverged = int(results["diverged"].sum())
+    print(f"{len(results)} runs ({diverged} diverged, {failed} failed) -> {args.out}")
     if not args.no_figures:
         for path in draw_all(args.out, title=config.experiment.name):
             print(f"wrote {path}", file=sys.stderr if args.quiet else sys.stdout)

@@ -23,9 +23,11 @@ from bento_gym.arm import BIN_SHOULDER, FRAME_SKIP, HOME, MODEL_PATH, OBJECTS, S
 from bento_gym.sensors import ServoSensors
 from bento_gym.signals import JOINTS, SIGNALS, resolve_sensors, signal_bounds
 
-__all__ = ["PHASES", "SortingEnv", "session_objects"]
+__all__ = ["MAX_TRIALS", "PHASES", "SortingEnv", "session_objects"]
 
 PHASES: tuple[str, ...] = ("reach", "grasp", "carry", "release", "return")
+MAX_TRIALS = 10**5
+"""Most trials of a session (about 12 days of simulated sorting; more would only hang)."""
 _REACH, _GRASP, _CARRY, _RELEASE, _RETURN = range(len(PHASES))
 
 _LIFTED = 0.01  # m above its start height: the object has left the pedestal
@@ -117,8 +119,8 @@ class SortingEnv(MujocoEnv, EzPickle):
     ) -> None:
         if isinstance(n_trials, bool) or not isinstance(n_trials, int | np.integer):
             raise TypeError(f"n_trials must be an int, got {type(n_trials).__name__}")
-        if n_trials < 1:
-            raise ValueError(f"n_trials must be >= 1, got {n_trials}")
+        if not 1 <= n_trials <= MAX_TRIALS:
+            raise ValueError(f"n_trials must be in 1..{MAX_TRIALS}, got {n_trials}")
         if not trial_timeout > 0:
             raise ValueError(f"trial_timeout must be > 0 s, got {trial_timeout}")
         EzPickle.__init__(

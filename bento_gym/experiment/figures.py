@@ -246,10 +246,14 @@ def draw_all(out: str | Path, title: str | None = None) -> list[Path]:
         ValueError: No run in the results converged.
     """
     out = Path(out)
+    if not (out / "results.parquet").is_file():
+        raise FileNotFoundError(f"{out / 'results.parquet'} does not exist (run `bento-gym run`)")
     results = pd.read_parquet(out / "results.parquet")
+    if "failed" in results:  # failed runs have no numbers to plot
+        results = results[~results["failed"].astype(bool)].reset_index(drop=True)
     if not (~results["diverged"]).any():
         raise ValueError(f"{out}/results.parquet: every run diverged; nothing to plot")
-    title = title or out.name
+    title = (title or out.name).replace("$", r"\$")  # plain text, never mathtext
     written = [out / "fig4.png", out / "prediction_trace.png", out / "table1", out / "best"]
     table = table1(results)
     _fig4(results, table, written[0], title)

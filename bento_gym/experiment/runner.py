@@ -184,6 +184,22 @@ def _run_dask(
             raise
 
 
+def _check_scheduler(scheduler: str, timeout: float = 3.0) -> None:
+    """Connect to the Dask scheduler once, before any stream is simulated."""
+    try:
+        from distributed import Client
+    except ImportError:
+        raise ValueError(
+            "--backend dask needs the cluster extra: pip install 'bento-gym[cluster]'"
+        ) from None
+    try:
+        with Client(scheduler, timeout=timeout):
+            pass
+    except (OSError, ValueError) as exc:
+        message = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise ValueError(f"--scheduler {scheduler}: cannot connect: {message}") from None
+
+
 def read_results(out: str | Path, specs: Iterable[RunSpec] | None = None) -> pd.DataFrame:
     """Rows of finished runs in ``out`` (those of ``specs``, in order; else every row).
 
@@ -251,6 +267,8 @@ def run_experiment(
         print(f"grid: {grid_size(config)} runs", file=sys.stderr)
     specs = expand(config)
     check_memory(specs, memory_gib)
+    if backend == "dask":
+        _check_scheduler(scheduler)
     with exclusive_dir(out):
         for folder in (out, out / "runs", out / "traces", out / "logs"):
             clean_stale_temps(folder)

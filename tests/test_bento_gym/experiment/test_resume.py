@@ -8,6 +8,7 @@ import sys
 import time
 from pathlib import Path
 
+import pandas as pd
 import pytest
 
 from bento_gym.experiment import TIMING_COLUMNS, identity, load_config, run_experiment, runner
@@ -226,3 +227,19 @@ def test_kill_9_of_a_sweep_leaves_no_worker(base):
     for pid in survivors:
         os.kill(pid, signal.SIGKILL)
     assert not survivors
+
+
+def test_figures_skip_failed_rows_and_print_names_verbatim(base, monkeypatch):
+    from bento_gym.experiment import draw_all
+
+    monkeypatch.setattr(runner, "run_task", failing_task)
+    out = base["root"] / "figures"
+    results = run_experiment(
+        base["config"], out, jobs=1, progress=False, streams_dir=base["streams"]
+    )
+    assert results["failed"].sum() == 1
+    written = draw_all(out, title=r"$\undefinedcmd$")
+    assert all(p.stat().st_size > 0 for p in written)
+    best = pd.read_csv(out / "best.csv")
+    assert 400 not in set(best["prototypes"])  # the failed run is in no table
+    assert 200 in set(best["prototypes"])
