@@ -4,7 +4,9 @@ A stream is a DataFrame with one row per 30 Hz control step: ``time`` (s, strict
 increasing), ``trial`` (int), ``object`` (str), ``phase`` (str), then the 25 signals of
 :data:`bento_gym.signals.SIGNALS` (float64, SI units). A recorded stream's ``attrs`` hold
 ``landed`` (the bin each trial's object came to rest in) and ``model_version``; a Parquet file
-written by :func:`write_stream` keeps its ``attrs`` in the file's metadata.
+written by :func:`write_stream` keeps its ``attrs`` in the file's metadata, with the ``sha256``
+of its content (:func:`bento_gym.checksums.content_hash`), which :func:`read_stream` verifies:
+a corrupt file is an error naming it, never altered data.
 
 Recording sessions into streams is :mod:`bento_gym.recording`'s job; this module knows nothing
 of the simulator, so the replay env can use it without pulling the simulator in.
@@ -20,6 +22,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from bento_gym.checksums import content_hash
 from bento_gym.files import atomic_path
 from bento_gym.signals import SIGNALS
 
@@ -53,6 +56,10 @@ def validate_stream(df: pd.DataFrame) -> pd.DataFrame:
         raise ValueError("stream has no rows")
     out = pd.DataFrame(index=pd.RangeIndex(len(df)))
     for column in ("time", "trial", *SIGNALS):
+        if df[column].dtype.kind in "bcmM":  # bool, complex, timedelta, datetime
+            raise ValueError(
+                f"stream column {column!r} has dtype {df[column].dtype}; expected real numbers"
+            )
         values = pd.to_numeric(df[column].reset_index(drop=True), errors="coerce")
         bad = values.isna() & df[column].reset_index(drop=True).notna()
         if bad.any():
@@ -74,6 +81,9 @@ def validate_stream(df: pd.DataFrame) -> pd.DataFrame:
     if (trial != np.round(trial)).any():
         row = int(np.flatnonzero(trial != np.round(trial))[0])
         raise ValueError(f"stream column 'trial' is not an integer at row {row}")
+    if (np.abs(trial) >= 2.0**53).any():  # beyond exact float64 integers, near int64 overflow
+        row = int(np.flatnonzero(np.abs(trial) >= 2.0**53)[0])
+        raise ValueError(f"stream column 'trial' is out of range (|trial| < 2**53) at row {row}")
     out["trial"] = trial.astype(np.int64)
     for column in ("object", "phase"):
         values = df[column].reset_index(drop=True)
@@ -91,19 +101,35 @@ def read_stream(path_or_df: str | os.PathLike[str] | pd.DataFrame) -> pd.DataFra
 
     Raises:
         FileNotFoundError: When the file does not exist.
-        ValueError: See :func:`validate_stream`.
+        IsADirectoryError: When the path is a directory.
+        ValueError: The file is not readable Parquet (truncated, empty, random bytes), its
+            content does not match the hash it was written with, or see
+            :func:`validate_stream`; one line naming the file.
     """
     if isinstance(path_or_df, pd.DataFrame):
         return validate_stream(path_or_df)
     path = Path(path_or_df)
+    if path.is_dir():
+        raise IsADirectoryError(f"stream file {path} is a directory")
     if not path.is_file():
         raise FileNotFoundError(f"stream file {path} does not exist")
+    import pyarrow as pa
     import pyarrow.parquet as pq
 
-    table = pq.read_table(path)
-    df = table.to_pandas()
-    df.attrs.update(_attrs(table.schema))
-    return validate_stream(df)
+    try:
+        table = pq.read_table(path)
+        attrs = _attrs(table.schema)
+        df = table.to_pandas()
+    except (OSError, ValueError, KeyError, UnicodeDecodeError, pa.ArrowException) as exc:
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise ValueError(f"stream file {path}: not a readable Parquet stream ({reason})") from None
+    if "sha256" in attrs and content_hash(df) != attrs["sha256"]:
+        raise ValueError(f"stream file {path}: content does not match its SHA-256 (corrupt file)")
+    df.attrs.update(attrs)
+    try:
+        return validate_stream(df)
+    except ValueError as exc:
+        raise ValueError(f"stream file {path}: {exc}") from None
 
 
 def stream_path(out_dir: str | os.PathLike[str], seed: int, n_trials: int) -> Path:
@@ -123,7 +149,8 @@ def write_stream(df: pd.DataFrame, path: str | os.PathLike[str]) -> Path:
     path = Path(path)
     table = pa.Table.from_pandas(df, preserve_index=False)
     meta = dict(table.schema.metadata or {})
-    meta[_META_KEY] = json.dumps(df.attrs).encode()
+    attrs = df.attrs | {"sha256": content_hash(table.to_pandas())}
+    meta[_META_KEY] = json.dumps(attrs).encode()
     with atomic_path(path) as tmp:
         pq.write_table(table.replace_schema_metadata(meta), tmp)
     return path
