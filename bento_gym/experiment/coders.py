@@ -27,14 +27,17 @@ from representations.config import TABLE_LOAD
 __all__ = [
     "OUTPUTS",
     "REPRESENTATIONS",
+    "SUGGESTED_FRACTION",
     "KanervaConfig",
     "Representation",
     "SelectiveKanervaConfig",
     "TileCodingConfig",
     "ball_fraction",
+    "degenerate",
     "mean_active",
     "param_columns",
     "register",
+    "suggest_radius",
     "tables",
     "tc_tiles",
 ]
@@ -82,6 +85,8 @@ class Representation:
     counts, if it takes part in them; ``options`` holds the bench's ``tilings`` and ``eta``."""
     check: Callable[[Any], None] | None = None
     """Checks across the table's keys (raises :class:`~.checks.Bad`)."""
+    suggest: Callable[[Any, np.ndarray], str] | None = None
+    """``(coder, observations) ->`` a fix for a coder that activates no feature, if it has one."""
 
 
 REPRESENTATIONS: dict[str, Representation] = {}
@@ -118,6 +123,39 @@ def mean_active(entry: Representation, indices: Any) -> float:
     if entry.output == "ragged":
         return float(np.diff(indices[1]).mean())
     return float(np.shape(indices)[1])
+
+
+def degenerate(entry: Representation, coder: Any, x: np.ndarray, active: float) -> str:
+    """Why a run cannot learn anything (``""`` if it can): no feature is ever active.
+
+    Args:
+        entry: The run's representation.
+        coder: Its coder.
+        x: The observations it encoded.
+        active: Mean active features per step.
+    """
+    if active > 0:
+        return ""
+    hint = f"; try {entry.suggest(coder, x)}" if entry.suggest is not None else ""
+    return f"no feature is ever active (the prediction stays 0){hint}"
+
+
+SUGGESTED_FRACTION = 0.025
+"""Active fraction a suggested Kanerva radius aims at (the paper's selective Kanerva ratio)."""
+
+
+def suggest_radius(coder: KanervaCoder, x: np.ndarray, n_obs: int = 20) -> float:
+    """Radius that activates :data:`SUGGESTED_FRACTION` of a Kanerva coder's prototypes.
+
+    The median, over the first ``n_obs`` observations, of the distance to the prototype at
+    that quantile of their distances (the unit-cube metric of the coder).
+    """
+    prototypes = coder.prototypes.astype(np.float64)
+    per_obs = [
+        np.quantile(np.linalg.norm(prototypes - u, axis=1), SUGGESTED_FRACTION)
+        for u in coder.scale(x[:n_obs])
+    ]
+    return float(np.median(per_obs))
 
 
 def _prototype_bytes(dims: int) -> int:
@@ -296,6 +334,10 @@ register(
         features=lambda p, dims: p["prototypes"],
         active=lambda p, dims: p["prototypes"] * ball_fraction(p["radius"], dims),
         bytes_per_feature=_prototype_bytes,
+        suggest=lambda coder, x: (
+            f"radius {suggest_radius(coder, x):.3g} (activates about "
+            f"{SUGGESTED_FRACTION:.1%} of the prototypes on the first observations)"
+        ),
     )
 )
 

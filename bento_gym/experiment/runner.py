@@ -34,6 +34,7 @@ import signal
 import sys
 import threading
 import uuid
+import warnings
 from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from typing import Any
@@ -314,6 +315,8 @@ def _sweep(
     )
 
     def on_done(result: dict[str, Any]) -> None:
+        if result["row"].get("degenerate"):
+            warnings.warn(f"{result['row']['run_id']}: {result['row']['degenerate']}", stacklevel=2)
         _save_run(out, result, prints)
         bar.update()
 

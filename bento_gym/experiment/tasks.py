@@ -37,7 +37,7 @@ import numpy as np
 import pandas as pd
 
 from agents import TrueOnlineTD, mae_last_fraction, prediction_log, realised_return, signal_range
-from bento_gym.experiment.coders import mean_active
+from bento_gym.experiment.coders import degenerate, mean_active
 from bento_gym.experiment.grid import RunSpec
 from bento_gym.signals import SENSOR_SUBSETS, signal_bounds
 from bento_gym.streams import read_stream
@@ -139,9 +139,11 @@ def run_task(spec: RunSpec, stream: pd.DataFrame | str | Path) -> dict[str, Any]
     span = signal_range(returns[known])
     timing = _time_online(spec, coder, x, cumulants)
 
+    active = mean_active(spec.entry, indices)
     row = spec.fields() | {
         "n_features": int(coder.n_features),
-        "active_features": mean_active(spec.entry, indices),
+        "active_features": active,
+        "degenerate": degenerate(spec.entry, coder, x, active),
         "n_steps": len(df),
         "mae": mae,
         "mae_normalised": mae / span,
