@@ -79,3 +79,20 @@ def test_memory_gib_refuses_a_run_above_it(tmp_path, capsys):
 def test_sorting_env_bounds_n_trials():
     with pytest.raises(ValueError, match=r"n_trials must be in 1\.\.100000, got 1000000000000"):
         gym.make("BentoArm/Sorting-v0", n_trials=10**12)
+
+
+def test_a_full_disk_is_one_line(tmp_path, capsys, monkeypatch):
+    import errno
+
+    from bento_gym.experiment import runner
+
+    def full(df, path):
+        raise OSError(errno.ENOSPC, "No space left on device", str(path))
+
+    monkeypatch.setattr(runner, "write_parquet_atomic", full)
+    config = tmp_path / "c.toml"
+    config.write_text(
+        CONFIG.replace("[tile_coding]", '[sensors]\nsubsets = ["2d"]\n\n[tile_coding]')
+    )
+    argv = ["run", str(config), "--out", str(tmp_path / "o"), "--jobs", "1", "--quiet"]
+    one_line_error(capsys, argv, "No space left on device")

@@ -74,7 +74,7 @@ def _row_frame(row: dict[str, Any]) -> pd.DataFrame:
 def _failed(spec: RunSpec, error: str) -> dict[str, Any]:
     """The result of a run that did not finish: its fields, ``failed`` and the ``error``."""
     row = spec.fields() | {"diverged": False, "diverged_at": None}
-    return {"row": row | {"failed": True, "error": error}, "trace": None, "log": None}
+    return {"row": row | {"failed": True, "error": error}, "trace": None, "log": None, "spec": spec}
 
 
 def _attempt(spec: RunSpec, stream: Any) -> dict[str, Any]:
@@ -84,16 +84,17 @@ def _attempt(spec: RunSpec, stream: Any) -> dict[str, Any]:
     except Exception as exc:  # recorded in the row, not lost
         return _failed(spec, f"{type(exc).__name__}: {exc}".splitlines()[0])
     result["row"] |= {"failed": False, "error": ""}
-    return result
+    return result | {"spec": spec}
 
 
-def _save_run(out: Path, result: dict[str, Any], prints: dict[str, str]) -> None:
+def _save_run(out: Path, result: dict[str, Any], hashes: dict[int, str]) -> None:
     run_id = result["row"]["run_id"]
     if result["trace"] is not None:
         write_parquet_atomic(result["trace"], out / "traces" / f"{run_id}.parquet")
     if result["log"] is not None:
         write_parquet_atomic(result["log"], out / "logs" / f"{run_id}.parquet")
-    row = result["row"] | {"fingerprint": prints[run_id]}
+    spec = result["spec"]
+    row = result["row"] | {"fingerprint": fingerprint(spec, hashes[spec.stream])}
     write_parquet_atomic(_row_frame(row), out / "runs" / f"{run_id}.parquet")
 
 
@@ -271,7 +272,7 @@ def run_experiment(
     if backend == "dask":
         _check_scheduler(scheduler)
     with exclusive_dir(out):
-        for folder in (out, out / "runs", out / "traces", out / "logs"):
+        for folder in (out, out / "runs", out / "traces", out / "logs", out / "streams"):
             clean_stale_temps(folder)
         check_experiment(out, config)
         return _sweep(config, out, specs, jobs, backend, scheduler, progress, streams_dir)
@@ -299,10 +300,12 @@ def _sweep(
     streams = dict(zip(seeds, (Path(p) for p in paths), strict=True))
     _check_stream_lengths(config, streams)
     hashes = {seed: _stream_hash(path) for seed, path in streams.items()}
-    prints = {s.run_id: fingerprint(s, hashes[s.stream]) for s in specs}
-    pending = [
-        s for s in specs if not row_is_done(out / "runs" / f"{s.run_id}.parquet", prints[s.run_id])
-    ]
+
+    def done(spec: RunSpec) -> bool:
+        path = out / "runs" / f"{spec.run_id}.parquet"
+        return path.exists() and row_is_done(path, fingerprint(spec, hashes[spec.stream]))
+
+    pending = [s for s in specs if not done(s)]
     pending.sort(key=lambda s: -s.cost)
     bar = tqdm(
         total=len(specs),
@@ -317,7 +320,7 @@ def _sweep(
     def on_done(result: dict[str, Any]) -> None:
         if result["row"].get("degenerate"):
             warnings.warn(f"{result['row']['run_id']}: {result['row']['degenerate']}", stacklevel=2)
-        _save_run(out, result, prints)
+        _save_run(out, result, hashes)
         bar.update()
 
     with bar, _sigterm_as_interrupt():

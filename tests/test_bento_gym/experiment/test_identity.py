@@ -38,3 +38,24 @@ def test_two_specs_with_one_id_are_refused(monkeypatch):
     )
     with pytest.raises(ValueError, match=r"run id .*same.* shared by tc .*memory.* and tc"):
         grid(tile_coding={"tiles": [2], "tilings": [4], "memory": [256, 1024]})
+
+
+def test_a_huge_grid_is_counted_without_building_it(monkeypatch, capsys, tmp_path):
+    from bento_gym.experiment import grid as grid_module
+    from bento_gym.experiment import run_experiment
+
+    tables = {
+        "streams": {"seeds": list(range(100)), "trials": 3},
+        "selective_kanerva": {"prototypes": list(range(1000, 1100)), "seeds": list(range(34))},
+    }
+    config = parse_config(tables)
+    small = parse_config(tables | {"streams": {"seeds": [0, 1], "trials": 3}})
+    assert grid_module.grid_size(small) == len(expand(small))
+
+    def never(*args, **kwargs):
+        raise RuntimeError("expand must not run before the size is reported")
+
+    monkeypatch.setattr("bento_gym.experiment.runner.expand", never)
+    with pytest.raises(RuntimeError, match="must not run"):
+        run_experiment(config, tmp_path / "out")
+    assert capsys.readouterr().err.startswith(f"grid: {100 * 100 * 34 * 3} runs")
