@@ -1,5 +1,6 @@
 """Local worker pool: dead workers are retried then reported, workers die with their driver."""
 
+import multiprocessing
 import os
 import signal
 import subprocess
@@ -36,6 +37,7 @@ def test_a_callback_error_stops_the_workers():
 
     with pytest.raises(RuntimeError, match="callback"):
         run_pool(square_or_die, [(1, "x"), (2, "x")], 2, boom, lambda i, m: None)
+    assert multiprocessing.active_children() == []
 
 
 DRIVER = """
