@@ -91,3 +91,19 @@ def test_register_refuses_conflicts(monkeypatch):
         coders.register(dataclasses.replace(UNIFORM, params={"tiles": float}))
     coders.register(UNIFORM)
     assert coders.tables()["uniform_tiles"] is UniformTilesConfig
+
+
+def test_a_dense_tile_coder_too_big_for_memory_is_refused_up_front(monkeypatch):
+    from bento_gym.experiment.budget import check_memory
+
+    monkeypatch.setitem(coders.REPRESENTATIONS, UNIFORM.name, UNIFORM)
+    config = parse_config(
+        {
+            "streams": {"trials": 2},
+            "sensors": {"subsets": ["12d"]},
+            "uniform_tiles": {"tiles": [8], "tilings": [32]},
+        }
+    )
+    assert 32 * 9**12 > 9e12  # the dense feature count of 8 tiles (9 with the offset edge)
+    with pytest.raises(ValueError, match=r"\[uniform_tiles\] tiles=8, tilings=32 at 12d: .* GiB"):
+        check_memory(expand(config), memory_gib=1024)
