@@ -104,6 +104,5 @@ def test_a_dense_tile_coder_too_big_for_memory_is_refused_up_front(monkeypatch):
             "uniform_tiles": {"tiles": [8], "tilings": [32]},
         }
     )
-    assert 32 * 9**12 > 9e12  # the dense feature count of 8 tiles (9 with the offset edge)
     with pytest.raises(ValueError, match=r"\[uniform_tiles\] tiles=8, tilings=32 at 12d: .* GiB"):
         check_memory(expand(config), memory_gib=1024)
