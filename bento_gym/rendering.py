@@ -6,6 +6,7 @@ display.
 
 from __future__ import annotations
 
+import importlib.util
 import os
 from pathlib import Path
 
@@ -49,6 +50,11 @@ def render_trials(
     from bento_gym.operator import make_operator
 
     make_operator(operator, None, mode)  # a bad operator or mode fails before rendering
+    if path.suffix.lower() == ".mp4" and importlib.util.find_spec("imageio_ffmpeg") is None:
+        raise ValueError(
+            f"--out {path.name}: a video needs imageio's ffmpeg plugin: "
+            "pip install 'imageio[ffmpeg]' (or write a .gif)"
+        )
     os.environ.setdefault("MUJOCO_GL", "egl")
     import imageio.v3 as iio
 

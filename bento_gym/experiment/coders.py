@@ -22,18 +22,23 @@ import numpy as np
 
 from bento_gym.experiment.checks import Bad, boolean, choice, ints, list_of, real, spec
 from representations import Coder, KanervaCoder, SelectiveKanervaCoder, TileCoder
+from representations.config import TABLE_LOAD
 
 __all__ = [
     "OUTPUTS",
     "REPRESENTATIONS",
+    "SUGGESTED_FRACTION",
     "KanervaConfig",
     "Representation",
     "SelectiveKanervaConfig",
     "TileCodingConfig",
+    "ball_fraction",
+    "degenerate",
     "features_touched",
     "mean_active",
     "param_columns",
     "register",
+    "suggest_radius",
     "tables",
     "tc_tiles",
 ]
@@ -68,11 +73,16 @@ class Representation:
     build: Callable[[np.ndarray, np.ndarray, Params], Coder]
     """``(low, high, params) -> coder``."""
     run_id: Callable[[Params], str]
-    """The parameters' part of a run id (file-name safe)."""
+    """The parameters' part of a run id (file-name safe; floats by :func:`repr`, exact, so that
+    distinct parameters give distinct ids)."""
     cost: Callable[[Params, int], float]
     """Rough relative cost of a run at a dimension (to start expensive runs first)."""
     output: str
     """One of :data:`OUTPUTS`."""
+    features: Callable[[Params, int], int]
+    """``(params, dims) -> n_features`` of the coder, without building it (memory estimates)."""
+    active: Callable[[Params, int], float]
+    """``(params, dims) ->`` expected active features per step (memory estimates)."""
     bytes_per_feature: Callable[[int], int] = field(default=lambda dims: 0)
     """Memory the coder holds per feature at a dimension, beyond the learner's."""
     for_size: Callable[[int, int, int, Params], dict[str, Any]] | None = None
@@ -80,6 +90,8 @@ class Representation:
     counts, if it takes part in them; ``options`` holds the bench's ``tilings`` and ``eta``."""
     check: Callable[[Any], None] | None = None
     """Checks across the table's keys (raises :class:`~.checks.Bad`)."""
+    suggest: Callable[[Any, np.ndarray], str] | None = None
+    """``(coder, observations) ->`` a fix for a coder that activates no feature, if it has one."""
 
 
 REPRESENTATIONS: dict[str, Representation] = {}
@@ -124,8 +136,52 @@ def features_touched(entry: Representation, indices: Any) -> int:
     return int(np.unique(flat).size)
 
 
+def degenerate(entry: Representation, coder: Any, x: np.ndarray, active: float) -> str:
+    """Why a run cannot learn anything (``""`` if it can): no feature is ever active.
+
+    Args:
+        entry: The run's representation.
+        coder: Its coder.
+        x: The observations it encoded.
+        active: Mean active features per step.
+    """
+    if active > 0:
+        return ""
+    hint = f"; try {entry.suggest(coder, x)}" if entry.suggest is not None else ""
+    return f"no feature is ever active (the prediction stays 0){hint}"
+
+
+SUGGESTED_FRACTION = 0.025
+"""Active fraction a suggested Kanerva radius aims at (the paper's selective Kanerva ratio)."""
+
+
+def suggest_radius(coder: KanervaCoder, x: np.ndarray, n_obs: int = 20) -> float:
+    """Radius that activates :data:`SUGGESTED_FRACTION` of a Kanerva coder's prototypes.
+
+    The median, over the first ``n_obs`` observations, of the distance to the prototype at
+    that quantile of their distances (the unit-cube metric of the coder).
+    """
+    prototypes = coder.prototypes.astype(np.float64)
+    per_obs = [
+        np.quantile(np.linalg.norm(prototypes - u, axis=1), SUGGESTED_FRACTION)
+        for u in coder.scale(x[:n_obs])
+    ]
+    return float(np.median(per_obs))
+
+
 def _prototype_bytes(dims: int) -> int:
     return 8 * dims
+
+
+def ball_fraction(radius: float, dims: int) -> float:
+    """Volume of a ``dims``-ball of ``radius``, capped at 1.
+
+    About the fraction of the unit cube's prototypes within ``radius`` of a point (less near
+    the cube's faces).
+    """
+    log_volume = (dims / 2) * math.log(math.pi) + dims * math.log(radius)
+    log_volume -= math.lgamma(dims / 2 + 1)
+    return math.exp(min(log_volume, 0.0))
 
 
 # --- tile coding -----------------------------------------------------------------------------
@@ -158,6 +214,15 @@ def tc_tiles(n_features: int, dims: int, tilings: int) -> int:
     return max(2, math.ceil((n_features / tilings) ** (1.0 / dims) - 1e-9))
 
 
+_MAX_TILES = 2**31
+"""Most tiles per dimension (the coders' kernels index tiles with C integers)."""
+
+
+def _check_tc(config: TileCodingConfig) -> None:
+    if max(config.tiles) > _MAX_TILES:
+        raise Bad(f"tiles: expected ints <= 2**31, got {max(config.tiles)}")
+
+
 register(
     Representation(
         name="tc",
@@ -183,12 +248,16 @@ register(
         ),
         cost=lambda p, dims: float(p["tilings"] * dims * 10),
         output="indices",
+        features=lambda p, dims: p["memory"],
+        active=lambda p, dims: p["tilings"],
+        bytes_per_feature=lambda dims: 16 * 2 * TABLE_LOAD,
         for_size=lambda dims, n, seed, options: {
             "tiles": tc_tiles(n, dims, options["tilings"]),
             "tilings": options["tilings"],
             "memory": n,
             "offsets": "asymmetric",
         },
+        check=_check_tc,
     )
 )
 
@@ -238,9 +307,11 @@ def _skc(name: str, label: str, real_valued: bool) -> Representation:
         build=lambda low, high, p: SelectiveKanervaCoder(
             low, high, p["prototypes"], p["eta"], p["seed"], real_valued=real_valued
         ),
-        run_id=lambda p: f"K{p['prototypes']}__eta{p['eta']:g}__seed{p['seed']}",
+        run_id=lambda p: f"K{p['prototypes']}__eta{p['eta']!r}__seed{p['seed']}",
         cost=lambda p, dims: float(p["prototypes"] * (dims + 2)),
         output="indices+values" if real_valued else "indices",
+        features=lambda p, dims: p["prototypes"],
+        active=lambda p, dims: math.floor(p["prototypes"] * p["eta"]),
         bytes_per_feature=_prototype_bytes,
         for_size=lambda dims, n, seed, options: {
             "prototypes": n,
@@ -283,10 +354,16 @@ register(
             for k, r, seed in itertools.product(c.prototypes, c.radius, c.seeds)
         ),
         build=lambda low, high, p: KanervaCoder(low, high, p["prototypes"], p["radius"], p["seed"]),
-        run_id=lambda p: f"K{p['prototypes']}__r{p['radius']:g}__seed{p['seed']}",
+        run_id=lambda p: f"K{p['prototypes']}__r{p['radius']!r}__seed{p['seed']}",
         cost=lambda p, dims: float(p["prototypes"] * (dims + 2)),
         output="ragged",
+        features=lambda p, dims: p["prototypes"],
+        active=lambda p, dims: p["prototypes"] * ball_fraction(p["radius"], dims),
         bytes_per_feature=_prototype_bytes,
+        suggest=lambda coder, x: (
+            f"radius {suggest_radius(coder, x):.3g} (activates about "
+            f"{SUGGESTED_FRACTION:.1%} of the prototypes on the first observations)"
+        ),
     )
 )
 

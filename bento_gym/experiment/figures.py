@@ -313,10 +313,14 @@ def draw_all(out: str | Path, title: str | None = None, x: str = "n_features") -
         ValueError: No run in the results converged.
     """
     out = Path(out)
+    if not (out / "results.parquet").is_file():
+        raise FileNotFoundError(f"{out / 'results.parquet'} does not exist (run `bento-gym run`)")
     results = pd.read_parquet(out / "results.parquet")
+    if "failed" in results:  # failed runs have no numbers to plot
+        results = results[~results["failed"].astype(bool)].reset_index(drop=True)
     if not (~results["diverged"]).any():
         raise ValueError(f"{out}/results.parquet: every run diverged; nothing to plot")
-    title = title or out.name
+    title = (title or out.name).replace("$", r"\$")  # plain text, never mathtext
     if x not in _X_LABELS:
         raise ValueError(f"x: expected one of {', '.join(_X_LABELS)}, got {x!r}")
     if x not in results.columns:

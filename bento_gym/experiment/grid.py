@@ -22,7 +22,7 @@ from bento_gym.experiment.coders import REPRESENTATIONS, Representation, param_c
 from bento_gym.experiment.config import ExperimentConfig, GVFConfig, RunOptions
 from bento_gym.signals import resolve_sensors
 
-__all__ = ["BaselineSpec", "RunSpec", "expand"]
+__all__ = ["BaselineSpec", "RunSpec", "Spec", "expand", "grid_size"]
 
 
 @dataclass(frozen=True)
@@ -193,7 +193,41 @@ class BaselineSpec:
         }
 
 
-def expand(config: ExperimentConfig) -> list[RunSpec | BaselineSpec]:
+Spec = RunSpec | BaselineSpec
+"""Any run of a grid: a coder's or a baseline's."""
+
+
+def grid_size(config: ExperimentConfig) -> int:
+    """Number of runs of a config, counted without building them (instant for any grid)."""
+    sensors, streams = config.sensors, config.streams
+    per_subset_and_stream = sum(
+        sum(1 for _ in entry.expand(config.tables[entry.table]))
+        for entry in REPRESENTATIONS.values()
+        if entry.table in config.tables
+    )
+    axes = (
+        len(sensors.subsets)
+        * len(as_tuple(sensors.bounds))
+        * len(as_tuple(sensors.temperatures))
+        * len(as_tuple(streams.construction))
+        * len(config.gvf.variants())
+        * len(streams.seeds)
+    )
+    baselines = 0
+    if config.baselines is not None:
+        per_stream = sum(
+            len(config.gvf.variants()) if name == "bias" else 1 for name in config.baselines.names
+        )
+        baselines = per_stream * len(as_tuple(streams.construction)) * len(streams.seeds)
+    return per_subset_and_stream * axes + baselines
+
+
+def _describe(spec: Spec) -> str:
+    params = getattr(spec, "coder_params", {})
+    return f"{spec.representation} {params}" if params else spec.representation
+
+
+def expand(config: ExperimentConfig) -> list[Spec]:
     """All runs of a config, in a fixed order.
 
     Coders first (by representation, parameters, sensors, bounds, construction, step size,
@@ -204,6 +238,9 @@ def expand(config: ExperimentConfig) -> list[RunSpec | BaselineSpec]:
 
     Returns:
         One spec per run; run ids are unique.
+
+    Raises:
+        ValueError: Two distinct runs would get one id (naming both).
     """
     sensors = config.sensors
     constructions = as_tuple(config.streams.construction)
@@ -252,4 +289,12 @@ def expand(config: ExperimentConfig) -> list[RunSpec | BaselineSpec]:
             for tag, gvf in (variants if name == "bias" else variants[:1])
             for stream in config.streams.seeds
         ]
+    seen: dict[str, Spec] = {}
+    for spec in specs:
+        other = seen.setdefault(spec.run_id, spec)
+        if other is not spec:
+            raise ValueError(
+                f"run id {spec.run_id!r} is shared by {_describe(other)} and {_describe(spec)}; "
+                "their rows would overwrite each other"
+            )
     return specs

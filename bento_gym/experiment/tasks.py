@@ -45,7 +45,7 @@ import pandas as pd
 
 from agents import TrueOnlineTD, mae_last_fraction, prediction_log, realised_return, signal_range
 from bento_gym.experiment.baselines import BASELINES, BaselineInput, evaluation_start
-from bento_gym.experiment.coders import features_touched, mean_active
+from bento_gym.experiment.coders import degenerate, features_touched, mean_active
 from bento_gym.experiment.grid import BaselineSpec, RunSpec
 from bento_gym.signals import signal_bounds
 from bento_gym.streams import read_stream
@@ -197,6 +197,7 @@ def _run_baseline(spec: BaselineSpec, df: pd.DataFrame, wall: float) -> dict[str
         "baseline": True,
         "n_features": baseline.n_features,
         "active_features": float(baseline.n_features),
+        "degenerate": "",
         "features_touched": baseline.n_features,
         "clipped_fraction": math.nan,
         **metrics,
@@ -238,10 +239,12 @@ def run_task(spec: RunSpec | BaselineSpec, stream: pd.DataFrame | str | Path) ->
     metrics, trace, log = _score(spec, df, predictions, cumulants, returns)
     timing = _time_online(spec, coder, x, cumulants)
 
+    active = mean_active(spec.entry, indices)
     row = spec.fields() | {
         "baseline": False,
         "n_features": int(coder.n_features),
-        "active_features": mean_active(spec.entry, indices),
+        "active_features": active,
+        "degenerate": degenerate(spec.entry, coder, x, active),
         "features_touched": features_touched(spec.entry, indices),
         "clipped_fraction": float(np.mean((x < low) | (x > high))),
         **metrics,

@@ -52,6 +52,8 @@ UNIFORM = coders.Representation(
     run_id=lambda p: f"tiles{p['tiles']}__tilings{p['tilings']}",
     cost=lambda p, dims: float(p["tilings"]),
     output="indices",
+    features=lambda p, dims: p["tilings"] * (p["tiles"] + 1) ** dims,
+    active=lambda p, dims: p["tilings"],
 )
 
 
@@ -89,3 +91,18 @@ def test_register_refuses_conflicts(monkeypatch):
         coders.register(dataclasses.replace(UNIFORM, params={"tiles": float}))
     coders.register(UNIFORM)
     assert coders.tables()["uniform_tiles"] is UniformTilesConfig
+
+
+def test_a_dense_tile_coder_too_big_for_memory_is_refused_up_front(monkeypatch):
+    from bento_gym.experiment.budget import check_memory
+
+    monkeypatch.setitem(coders.REPRESENTATIONS, UNIFORM.name, UNIFORM)
+    config = parse_config(
+        {
+            "streams": {"trials": 2},
+            "sensors": {"subsets": ["12d"]},
+            "uniform_tiles": {"tiles": [8], "tilings": [32]},
+        }
+    )
+    with pytest.raises(ValueError, match=r"\[uniform_tiles\] tiles=8, tilings=32 at 12d: .* GiB"):
+        check_memory(expand(config), memory_gib=1024)
