@@ -73,7 +73,8 @@ def test_memory_gib_refuses_a_run_above_it(tmp_path, capsys):
     config = tmp_path / "c.toml"
     config.write_text(CONFIG)
     argv = ["run", str(config), "--out", str(tmp_path / "o"), "--memory-gib", "0.001", "--quiet"]
-    one_line_error(capsys, argv, "[tile_coding] tiles=4, tilings=4, memory=256 at 2d: a run needs")
+    expected = "[tile_coding] tiles=4, tilings=4, memory=256, offsets='asymmetric' at 2d: a run"
+    one_line_error(capsys, argv, expected)
 
 
 def test_sorting_env_bounds_n_trials():

@@ -74,7 +74,7 @@ def _best_per_size(ok: pd.DataFrame) -> pd.DataFrame:
 def _coder_runs(results: pd.DataFrame) -> pd.DataFrame:
     """The coders' runs (no baselines) of the first preprocessing condition."""
     if "baseline" in results.columns:
-        results = results[~results["baseline"].astype(bool)]
+        results = results[~results["baseline"].fillna(False).astype(bool)]
     for column in CONDITION_COLUMNS:
         if column in results.columns and results[column].nunique(dropna=False) > 1:
             results = results[results[column] == results[column].iloc[0]]
@@ -184,7 +184,8 @@ def _per_stream(runs: pd.DataFrame, keys: list[str], values: list[str]) -> pd.Da
 def _baseline_lines(results: pd.DataFrame, ax: object) -> None:
     if "baseline" not in results.columns:
         return
-    runs = results[results["baseline"].astype(bool) & ~results["diverged"].astype(bool)]
+    runs = results[results["baseline"].fillna(False).astype(bool)]
+    runs = runs[~runs["diverged"].fillna(False).astype(bool)]
     coders = _coder_runs(results)
     if "construction" in runs.columns and len(coders):
         runs = runs[runs["construction"] == coders["construction"].iloc[0]]

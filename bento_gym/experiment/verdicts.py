@@ -193,9 +193,10 @@ def verdicts(results: pd.DataFrame) -> pd.DataFrame:
         chosen on each side.
     """
     results = results.copy()
-    if "baseline" not in results.columns:
-        results["baseline"] = False
-    ok = results[~results["diverged"].astype(bool)] if "diverged" in results else results
+    for flag in ("baseline", "diverged", "failed"):
+        column = results[flag] if flag in results.columns else pd.Series(False, results.index)
+        results[flag] = column.fillna(False).astype(bool)
+    ok = results[~results["diverged"] & ~results["failed"]]
     dims = tuple(d for d in ("2d", "8d", "12d") if (ok["sensors"] == d).any())
     baseline_names = tuple(dict.fromkeys(ok.loc[ok["baseline"], "representation"]))
     rows = []
