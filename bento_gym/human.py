@@ -225,7 +225,8 @@ class HumanOperator:
             yield from self._move({_SH: HOME[_SH]}, speed, tolerance=ALIGN_TOLERANCE)
             above = {_EL: reach - PRE_LEVEL}
             yield from self._move(above, speed, careful=True, tolerance=0.5 * PRE_LEVEL)
-            yield from self._move({_FLEX: -reach}, speed, careful=True, tolerance=PICK_TOLERANCE)
+            level = {_FLEX: -self._pos[_EL]}  # level here: tilted up (not down) further down
+            yield from self._move(level, speed, careful=True, tolerance=PICK_TOLERANCE)
             yield from self._move({_EL: reach}, speed, careful=True, tolerance=PICK_TOLERANCE)
             level = {_FLEX: -self._pos[_EL]}
             yield from self._move(level, speed, careful=True, tolerance=PICK_TOLERANCE)
