@@ -29,7 +29,10 @@ import numpy as np
 from bento_gym.arm import CONTROL_HZ, DROP_ELBOW, GRIP_CONTACT, HOME, PICK_ELBOW, goal_to_action
 from bento_gym.signals import JOINT_RANGES, JOINTS
 
-__all__ = ["DEFAULT_JOINTS", "MODES", "TRIAL_TIMEOUT", "HumanOperator"]
+__all__ = ["DEFAULT_JOINTS", "MODES", "TRIAL_TIMEOUT", "VERSION", "HumanOperator"]
+
+# Bumped whenever the model changes what a stream holds (the stream cache's key, with the arm's).
+VERSION: str = "human-1"
 
 MODES: tuple[str, ...] = ("joystick", "sequential")
 # The joints the sorting task needs, in brachIOplexus' default order (wrist rotation left out of

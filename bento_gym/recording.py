@@ -21,6 +21,7 @@ import pandas as pd
 from bento_gym.arm import MODEL_VERSION
 from bento_gym.envs.sorting import SortingEnv
 from bento_gym.human import TRIAL_TIMEOUT
+from bento_gym.human import VERSION as HUMAN_VERSION
 from bento_gym.operator import make_operator
 from bento_gym.signals import SIGNALS
 from bento_gym.streams import OPERATOR_COLUMNS, read_stream_metadata, stream_path, write_stream
@@ -108,6 +109,7 @@ def record_stream(
     df.attrs["operator"] = operator
     if operator == "human":
         df.attrs["mode"] = "sequential" if mode is None else mode
+        df.attrs["operator_version"] = HUMAN_VERSION
     return df
 
 
@@ -120,7 +122,11 @@ def _cached(path: Path, operator: str, mode: str | None) -> bool:
         return False
     # A scripted stream written before operators were recorded has no "operator".
     same = meta.get("operator", "scripted") == operator and meta.get("mode") == mode
-    return same and meta.get("model_version") == MODEL_VERSION
+    version = HUMAN_VERSION if operator == "human" else None
+    return same and (meta.get("model_version"), meta.get("operator_version")) == (
+        MODEL_VERSION,
+        version,
+    )
 
 
 def _simulate_one(

@@ -8,8 +8,8 @@ signals: ``switch`` (int, 1 on the step the operator switched the active joint, 
 ``active_joint`` (int, the selected joint's index in :data:`bento_gym.signals.JOINTS`; in
 joystick mode the first joint of the selected pair), so a GVF can predict them. A recorded
 stream's ``attrs`` hold ``landed`` (the bin each trial's object came to rest in),
-``model_version``, ``seed``, ``operator`` and (human) ``mode``; a Parquet file written by
-:func:`write_stream` keeps its ``attrs`` in the file's metadata.
+``model_version``, ``seed``, ``operator`` and (human) ``mode`` and ``operator_version``; a
+Parquet file written by :func:`write_stream` keeps its ``attrs`` in the file's metadata.
 
 Recording sessions into streams is :mod:`bento_gym.recording`'s job; this module knows nothing
 of the simulator, so the replay env can use it without pulling the simulator in.

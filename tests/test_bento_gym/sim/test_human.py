@@ -2,10 +2,12 @@
 ideal arm, its stream columns, and its bad input."""
 
 import hashlib
+import json
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import pyarrow.parquet as pq
 import pytest
 
 import bento_gym
@@ -13,6 +15,7 @@ from bento_gym import HumanOperator, SortingOperator, record_stream
 from bento_gym.arm import BIN_SHOULDER, HOME, action_to_goal
 from bento_gym.experiment.config import load_config, parse_config
 from bento_gym.human import DEFAULT_JOINTS, SWITCH_DELAY
+from bento_gym.human import VERSION as HUMAN_VERSION
 from bento_gym.operator import make_operator
 from bento_gym.recording import simulate_streams
 from bento_gym.signals import JOINTS, SIGNALS
@@ -239,6 +242,13 @@ def test_simulate_streams_keeps_operators_apart(tmp_path):
     stamp = human.stat().st_mtime_ns
     assert simulate_streams([3], 1, tmp_path, jobs=1, operator="human") == [human]
     assert human.stat().st_mtime_ns == stamp  # reused
+    # A stream of another version of the human model is simulated again.
+    table = pq.read_table(human)
+    meta = json.loads(table.schema.metadata[b"bento_gym"])
+    meta["operator_version"] = "human-0"
+    pq.write_table(table.replace_schema_metadata({b"bento_gym": json.dumps(meta)}), human)
+    simulate_streams([3], 1, tmp_path, jobs=1, operator="human")
+    assert read_stream(human).attrs["operator_version"] == HUMAN_VERSION
 
 
 def test_configs_name_the_operator():
