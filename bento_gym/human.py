@@ -38,7 +38,7 @@ MODES: tuple[str, ...] = ("joystick", "sequential")
 # The joints the sorting task needs, in brachIOplexus' default order (wrist rotation left out of
 # the switching list, as a user would for this task).
 DEFAULT_JOINTS: tuple[str, ...] = ("shoulder", "elbow", "wrist_flexion", "gripper")
-_SH, _EL, _ROT, _FLEX, _GRIP = range(len(JOINTS))
+_SH, _EL, _FLEX, _GRIP = (JOINTS.index(j) for j in DEFAULT_JOINTS)
 _WINDUP = 0.15  # rad of goal ahead of a joint that no longer follows it [EST]
 _AWAY = 0.08  # rad: the env's home tolerance; farther, a new trial starts by going home
 _SEED_TAG = 0x4A11  # keeps the operator's random stream apart from an env seeded alike
