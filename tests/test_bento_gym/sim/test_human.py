@@ -66,7 +66,7 @@ def test_a_session_meets_the_targets(session):
 
 
 @pytest.mark.xfail(
-    strict=True, reason="not met yet: about 1 trial in 20 ends with the object dropped or lost"
+    strict=True, reason="not met yet: 3-11% of trials end with the object dropped or lost"
 )
 def test_every_object_is_sorted_in_the_end(session):
     assert _sorted(session).all()
