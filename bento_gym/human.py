@@ -29,13 +29,16 @@ import numpy as np
 from bento_gym.arm import CONTROL_HZ, DROP_ELBOW, GRIP_CONTACT, HOME, PICK_ELBOW, goal_to_action
 from bento_gym.signals import JOINT_RANGES, JOINTS
 
-__all__ = ["DEFAULT_JOINTS", "MODES", "TRIAL_TIMEOUT", "HumanOperator"]
+__all__ = ["DEFAULT_JOINTS", "MODES", "TRIAL_TIMEOUT", "VERSION", "HumanOperator"]
+
+# Bumped whenever the model changes what a stream holds (the stream cache's key, with the arm's).
+VERSION: str = "human-1"
 
 MODES: tuple[str, ...] = ("joystick", "sequential")
 # The joints the sorting task needs, in brachIOplexus' default order (wrist rotation left out of
 # the switching list, as a user would for this task).
 DEFAULT_JOINTS: tuple[str, ...] = ("shoulder", "elbow", "wrist_flexion", "gripper")
-_SH, _EL, _ROT, _FLEX, _GRIP = range(len(JOINTS))
+_SH, _EL, _FLEX, _GRIP = (JOINTS.index(j) for j in DEFAULT_JOINTS)
 _WINDUP = 0.15  # rad of goal ahead of a joint that no longer follows it [EST]
 _AWAY = 0.08  # rad: the env's home tolerance; farther, a new trial starts by going home
 _SEED_TAG = 0x4A11  # keeps the operator's random stream apart from an env seeded alike
@@ -225,7 +228,8 @@ class HumanOperator:
             yield from self._move({_SH: HOME[_SH]}, speed, tolerance=ALIGN_TOLERANCE)
             above = {_EL: reach - PRE_LEVEL}
             yield from self._move(above, speed, careful=True, tolerance=0.5 * PRE_LEVEL)
-            yield from self._move({_FLEX: -reach}, speed, careful=True, tolerance=PICK_TOLERANCE)
+            level = {_FLEX: -self._pos[_EL]}  # level here: tilted up (not down) further down
+            yield from self._move(level, speed, careful=True, tolerance=PICK_TOLERANCE)
             yield from self._move({_EL: reach}, speed, careful=True, tolerance=PICK_TOLERANCE)
             level = {_FLEX: -self._pos[_EL]}
             yield from self._move(level, speed, careful=True, tolerance=PICK_TOLERANCE)

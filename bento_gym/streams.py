@@ -8,10 +8,10 @@ signals: ``switch`` (int, 1 on the step the operator switched the active joint, 
 ``active_joint`` (int, the selected joint's index in :data:`bento_gym.signals.JOINTS`; in
 joystick mode the first joint of the selected pair), so a GVF can predict them. A recorded
 stream's ``attrs`` hold ``landed`` (the bin each trial's object came to rest in),
-``model_version``, ``seed``, ``operator`` and (human) ``mode``; a Parquet file written by
-:func:`write_stream` keeps its ``attrs`` in the file's metadata, with the ``sha256``
-of its content (:func:`bento_gym.checksums.content_hash`), which :func:`read_stream` verifies:
-a corrupt file is an error naming it, never altered data.
+``model_version``, ``seed``, ``operator`` and (human) ``mode`` and ``operator_version``; a
+Parquet file written by :func:`write_stream` keeps its ``attrs`` in the file's metadata, with
+the ``sha256`` of its content (:func:`bento_gym.checksums.content_hash`), which
+:func:`read_stream` verifies: a corrupt file is an error naming it, never altered data.
 
 Recording sessions into streams is :mod:`bento_gym.recording`'s job; this module knows nothing
 of the simulator, so the replay env can use it without pulling the simulator in.
