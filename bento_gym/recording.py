@@ -78,13 +78,27 @@ def record_stream(seed: int, n_trials: int = 90, **env_kwargs: Any) -> pd.DataFr
     return df
 
 
-def _cached(path: Path) -> bool:
-    if not path.is_file():
+def _cached(path: Path, seed: int, n_trials: int) -> bool:
+    """Whether ``path`` holds this stream already; ``False`` when it is missing or stale.
+
+    Raises:
+        ValueError: ``path`` exists but the simulator did not write it (no recording metadata
+            of ``seed`` and ``n_trials``): it is someone's data and is never overwritten.
+    """
+    if not path.exists():
         return False
     try:
-        return read_stream_metadata(path).get("model_version") == MODEL_VERSION
-    except (OSError, ValueError):  # unreadable or foreign file: simulate it again
-        return False
+        meta = read_stream_metadata(path) if path.is_file() else {}
+    except (OSError, ValueError):
+        meta = {}
+    ours = meta.get("seed") == seed and len(meta.get("landed", ())) == n_trials
+    if not ours or "model_version" not in meta:
+        raise ValueError(
+            f"{path}: not a stream simulated for seed {seed} with {n_trials} trials (no such "
+            "recording metadata), so it is not overwritten; move it away or use another "
+            "--streams-dir"
+        )
+    return meta["model_version"] == MODEL_VERSION
 
 
 def _simulate_one(seed: int, n_trials: int, path: Path) -> Path:
@@ -97,7 +111,9 @@ def simulate_streams(
     """Simulate one stream per seed in parallel processes and write each as Parquet.
 
     A file that already holds the same seed and ``n_trials`` from the same model version is
-    reused. Each file is written atomically (temporary file, then ``os.replace``).
+    reused; one from another model version is replaced. A file the simulator did not write
+    (its metadata is not this seed's recording) is never replaced: it is an error naming it.
+    Each file is written atomically (temporary file, then ``os.replace``).
 
     Args:
         seeds: One seed per stream.
@@ -107,6 +123,9 @@ def simulate_streams(
 
     Returns:
         The files' paths, in the order of ``seeds``.
+
+    Raises:
+        ValueError: A bad argument, or a foreign file under a stream's name (naming it).
     """
     seeds = [int(s) for s in seeds]
     if isinstance(n_trials, bool) or not isinstance(n_trials, int) or n_trials < 1:
@@ -116,7 +135,11 @@ def simulate_streams(
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     paths = [stream_path(out, s, n_trials) for s in seeds]
-    todo = [(s, p) for s, p in dict(zip(seeds, paths, strict=True)).items() if not _cached(p)]
+    todo = [
+        (s, p)
+        for s, p in dict(zip(seeds, paths, strict=True)).items()
+        if not _cached(p, s, n_trials)
+    ]
     workers = min(len(todo), jobs or os.cpu_count() or 1)
     if workers <= 1:
         for seed, path in todo:

@@ -2,7 +2,10 @@
 
 A stream is a DataFrame with one row per 30 Hz control step: ``time`` (s, strictly
 increasing), ``trial`` (int), ``object`` (str), ``phase`` (str), then the 25 signals of
-:data:`bento_gym.signals.SIGNALS` (float64, SI units). A recorded stream's ``attrs`` hold
+:data:`bento_gym.signals.SIGNALS` (float64, SI units). Only ``time`` and one signal are
+required: a real arm's log may have some of the signals (those present keep the order of
+``SIGNALS``), and without ``trial``, ``object`` or ``phase`` it is one trial (0) of object and
+phase ``"unknown"``. A recorded stream's ``attrs`` hold
 ``landed`` (the bin each trial's object came to rest in) and ``model_version``; a Parquet file
 written by :func:`write_stream` keeps its ``attrs`` in the file's metadata.
 
@@ -14,6 +17,7 @@ from __future__ import annotations
 
 import json
 import os
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -25,19 +29,47 @@ from bento_gym.signals import SIGNALS
 
 __all__ = [
     "COLUMNS",
+    "UNKNOWN",
     "read_stream",
     "read_stream_metadata",
+    "select_signals",
     "stream_path",
     "validate_stream",
     "write_stream",
 ]
 
 COLUMNS: tuple[str, ...] = ("time", "trial", "object", "phase", *SIGNALS)
+"""Every column of the full schema, in order."""
+UNKNOWN = "unknown"
+"""The ``object`` and ``phase`` of a stream that has no such column."""
 _META_KEY = b"bento_gym"
 
 
-def validate_stream(df: pd.DataFrame) -> pd.DataFrame:
+def select_signals(present: Sequence[str], signals: Sequence[str] | None) -> list[str]:
+    """The signals to keep, in the order of ``SIGNALS``: ``signals``, else every one present.
+
+    Raises:
+        ValueError: Naming the signals of ``signals`` not in ``present`` (or, for ``None``,
+            when no signal is present).
+    """
+    if signals is None:
+        keep = [s for s in SIGNALS if s in present]
+        if not keep:
+            raise ValueError(f"stream has no signal column; expected some of {', '.join(SIGNALS)}")
+        return keep
+    missing = [s for s in signals if s not in present]
+    if missing:
+        raise ValueError(f"stream is missing signal(s) {', '.join(missing)}")
+    return [s for s in SIGNALS if s in signals]
+
+
+def validate_stream(df: pd.DataFrame, signals: Sequence[str] | None = None) -> pd.DataFrame:
     """Check a stream against the schema and return it with canonical column order and dtypes.
+
+    Args:
+        df: The stream.
+        signals: The signals needed (all must be present; only they are kept); ``None`` keeps
+            every signal present.
 
     Raises:
         TypeError: When ``df`` is not a DataFrame.
@@ -46,13 +78,16 @@ def validate_stream(df: pd.DataFrame) -> pd.DataFrame:
     """
     if not isinstance(df, pd.DataFrame):
         raise TypeError(f"stream must be a pandas DataFrame, got {type(df).__name__}")
-    missing = [c for c in COLUMNS if c not in df.columns]
-    if missing:
-        raise ValueError(f"stream is missing column(s) {', '.join(missing)}")
+    if "time" not in df.columns:
+        raise ValueError("stream is missing column(s) time")
+    keep = select_signals(list(df.columns), signals)
     if len(df) == 0:
         raise ValueError("stream has no rows")
+    df = df.assign(
+        **{c: v for c, v in (("trial", 0), ("object", UNKNOWN), ("phase", UNKNOWN)) if c not in df}
+    )
     out = pd.DataFrame(index=pd.RangeIndex(len(df)))
-    for column in ("time", "trial", *SIGNALS):
+    for column in ("time", "trial", *keep):
         values = pd.to_numeric(df[column].reset_index(drop=True), errors="coerce")
         bad = values.isna() & df[column].reset_index(drop=True).notna()
         if bad.any():
@@ -81,29 +116,46 @@ def validate_stream(df: pd.DataFrame) -> pd.DataFrame:
             row = int(np.flatnonzero(values.isna().to_numpy())[0])
             raise ValueError(f"stream column {column!r} is missing a value at row {row}")
         out[column] = values.astype(str)
-    out = out[list(COLUMNS)]
+    out = out[["time", "trial", "object", "phase", *keep]]
     out.attrs.update(df.attrs)
     return out
 
 
-def read_stream(path_or_df: str | os.PathLike[str] | pd.DataFrame) -> pd.DataFrame:
+def read_stream(
+    path_or_df: str | os.PathLike[str] | pd.DataFrame, signals: Sequence[str] | None = None
+) -> pd.DataFrame:
     """Read a stream from a Parquet file (or take a DataFrame) and validate it.
+
+    Only the needed columns are read from a file (Parquet is stored column by column), so a
+    long log costs the memory of the signals used, not of all it holds.
+
+    Args:
+        path_or_df: A Parquet file or a DataFrame.
+        signals: The signals needed (see :func:`validate_stream`); ``None`` for all present.
 
     Raises:
         FileNotFoundError: When the file does not exist.
-        ValueError: See :func:`validate_stream`.
+        ValueError: The file is not Parquet (naming it), or see :func:`validate_stream`.
     """
     if isinstance(path_or_df, pd.DataFrame):
-        return validate_stream(path_or_df)
+        return validate_stream(path_or_df, signals)
     path = Path(path_or_df)
     if not path.is_file():
         raise FileNotFoundError(f"stream file {path} does not exist")
+    import pyarrow as pa
     import pyarrow.parquet as pq
 
-    table = pq.read_table(path)
-    df = table.to_pandas()
-    df.attrs.update(_attrs(table.schema))
-    return validate_stream(df)
+    try:
+        schema = pq.read_schema(path)
+    except pa.ArrowInvalid:
+        raise ValueError(
+            f"{path}: not a Parquet stream (a CSV log goes through `bento-gym import` first)"
+        ) from None
+    keep = select_signals(schema.names, signals)
+    columns = [c for c in ("time", "trial", "object", "phase") if c in schema.names] + keep
+    df = pq.read_table(path, columns=columns).to_pandas()
+    df.attrs.update(_attrs(schema))
+    return validate_stream(df, keep)
 
 
 def stream_path(out_dir: str | os.PathLike[str], seed: int, n_trials: int) -> Path:

@@ -18,7 +18,8 @@ from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
 from bento_gym.signals import JOINTS, SIGNALS, resolve_sensors, signal_bounds
-from bento_gym.streams import read_stream
+from bento_gym.streams import read_stream, select_signals
+from bento_gym.units import warn_out_of_bounds
 
 __all__ = ["ReplayEnv"]
 
@@ -37,8 +38,12 @@ class ReplayEnv(gym.Env, EzPickle):
                                           :data:`bento_gym.signals.SIGNAL_BOUNDS`
     ===========  =======================  ================================================
 
-    ``info``: ``signals`` (dict of all 25 signals by name), ``time``, ``trial``, ``object``,
-    ``phase`` of the row.
+    ``info``: ``signals`` (dict of the stream's signals by name: all 25 for a simulated stream,
+    those it has for a log), ``time``, ``trial``, ``object``, ``phase`` of the row.
+
+    A stream needs only the observed signals (a missing one is an error naming it); a signal
+    that falls mostly outside its physical bounds gets a warning suggesting its likely unit
+    (see :func:`bento_gym.units.warn_out_of_bounds`).
 
     Args:
         stream: A Parquet file's path or a DataFrame (validated; errors name column and row).
@@ -59,11 +64,14 @@ class ReplayEnv(gym.Env, EzPickle):
         EzPickle.__init__(self, stream, sensors, render_mode)
         self.sensors = resolve_sensors(sensors)
         df = read_stream(stream)
+        select_signals(df.columns, self.sensors)  # names a missing observed signal
         if len(df) < 2:
             raise ValueError(f"stream must have at least 2 rows to replay, got {len(df)}")
-        self._signals = df[list(SIGNALS)].to_numpy(dtype=np.float64)
+        self._names = [s for s in SIGNALS if s in df.columns]
+        warn_out_of_bounds(df, self._names, "stream")
+        self._signals = df[self._names].to_numpy(dtype=np.float64)
         low, high = signal_bounds(self.sensors)
-        select = [SIGNALS.index(s) for s in self.sensors]
+        select = [self._names.index(s) for s in self.sensors]
         self._obs = np.clip(self._signals[:, select], low, high)
         self._time = df["time"].to_numpy()
         self._trial = df["trial"].to_numpy()
@@ -77,7 +85,7 @@ class ReplayEnv(gym.Env, EzPickle):
     def _info(self) -> dict[str, Any]:
         row = self._row
         return {
-            "signals": dict(zip(SIGNALS, self._signals[row].tolist(), strict=True)),
+            "signals": dict(zip(self._names, self._signals[row].tolist(), strict=True)),
             "time": float(self._time[row]),
             "trial": int(self._trial[row]),
             "object": str(self._object[row]),

@@ -78,7 +78,7 @@ def _set(column, row, value):
 @pytest.mark.parametrize(
     ("edit", "message"),
     [
-        (lambda df: df.drop(columns=["wrist_flexion_load"]), "missing column.*wrist_flexion_load"),
+        (lambda df: df.drop(columns=["wrist_flexion_load"]), "missing signal.*wrist_flexion_load"),
         (_string_at("elbow_position", 5, "n/a"), r"'elbow_position' is not numeric at row 5"),
         (_set("gripper_voltage", 9, np.nan), r"'gripper_voltage' has a NaN .* row 9"),
         (_set("time", 30, 0.0), r"'time' does not strictly increase at row 30"),
@@ -111,3 +111,40 @@ def test_out_of_bound_readings_are_clipped(stream):
         obs, *_ = env.step(None)
     assert obs[list(SENSOR_SUBSETS["8d"]).index("elbow_temperature")] == 80.0
     assert isinstance(df, pd.DataFrame)
+
+
+def test_a_partial_log_replays_with_only_its_signals(stream, tmp_path):
+    columns = ["time", "elbow_position", "elbow_load", "shoulder_position"]
+    path = tmp_path / "partial.parquet"
+    stream[columns].to_parquet(path)
+    env = gym.make("BentoArm/Replay-v0", stream=path, sensors="2d")
+    obs, info = env.reset()
+    assert set(info["signals"]) == {"shoulder_position", "elbow_position", "elbow_load"}
+    assert (info["trial"], info["object"], info["phase"]) == (0, "unknown", "unknown")
+    np.testing.assert_array_equal(obs, stream[["elbow_position", "elbow_load"]].iloc[0])
+    with pytest.raises(
+        ValueError, match=r"missing signal\(s\) elbow_temperature, elbow_velocity, wrist_rot"
+    ):
+        gym.make("BentoArm/Replay-v0", stream=path, sensors="8d")
+
+
+@pytest.mark.parametrize(
+    ("raw", "hint"),
+    [
+        (lambda rad: rad * 180 / np.pi, "'deg'"),
+        (lambda rad: rad * 4096 / (2 * np.pi) + 2048, "'ticks'"),
+    ],
+    ids=["deg", "ticks"],
+)
+def test_a_log_in_the_wrong_unit_warns_naming_signal_and_unit(stream, raw, hint):
+    df = stream.copy()
+    df["shoulder_position"] = raw(df["shoulder_position"])
+    with pytest.warns(UserWarning, match=rf"of shoulder_position is outside .*{hint}"):
+        gym.make("BentoArm/Replay-v0", stream=df, sensors=["shoulder_position"])
+
+
+def test_a_csv_file_is_a_one_line_error(stream, tmp_path):
+    path = tmp_path / "log.csv"
+    stream.to_csv(path, index=False)
+    with pytest.raises(ValueError, match=r"log.csv: not a Parquet stream .*bento-gym import"):
+        gym.make("BentoArm/Replay-v0", stream=path)

@@ -2,14 +2,13 @@ import os
 
 import numpy as np
 import pandas as pd
-import pyarrow.parquet as pq
 import pytest
 
 from bento_gym import read_stream, record_stream
 from bento_gym.arm import BIN_SHOULDER, MODEL_VERSION, OBJECTS
 from bento_gym.recording import simulate_streams
 from bento_gym.signals import SIGNALS
-from bento_gym.streams import COLUMNS, stream_path, validate_stream
+from bento_gym.streams import COLUMNS, stream_path, validate_stream, write_stream
 
 
 @pytest.fixture(scope="module")
@@ -80,8 +79,8 @@ def test_same_seed_same_stream_and_schema(short):
 
 def test_validate_names_column_and_row(short):
     df = short.iloc[:50].copy()
-    with pytest.raises(ValueError, match="elbow_load"):
-        validate_stream(df.drop(columns="elbow_load"))
+    with pytest.raises(ValueError, match=r"missing signal.*elbow_load"):
+        validate_stream(df.drop(columns="elbow_load"), SIGNALS)
     bad = df.copy()
     bad["shoulder_velocity"] = bad["shoulder_velocity"].astype(object)
     bad.loc[7, "shoulder_velocity"] = "fast"
@@ -122,10 +121,30 @@ def test_simulate_streams_writes_atomically_and_reuses(tmp_path):
     assert simulate_streams([1, 2], n_trials=1, out_dir=tmp_path, jobs=1) == paths
     assert [p.stat().st_mtime_ns for p in paths] == stamps  # reused, not simulated again
     # A file from another model version is simulated again.
-    table = pq.read_table(paths[0])
-    pq.write_table(table.replace_schema_metadata({}), paths[0])
+    old = df.copy()
+    old.attrs["model_version"] = "an older model"
+    write_stream(old, paths[0])
     simulate_streams([1], n_trials=1, out_dir=tmp_path, jobs=1)
     assert read_stream(paths[0]).attrs["model_version"] == MODEL_VERSION
+
+
+@pytest.mark.parametrize(
+    "foreign",
+    [
+        lambda df, path: df.to_parquet(path),  # a user's own log: no recording metadata
+        write_stream,  # seed 4's recording renamed as seed 0's
+        lambda df, path: path.write_text("t,shoulder\n0,2048\n"),  # not Parquet at all
+    ],
+    ids=["no-metadata", "other-seed", "csv"],
+)
+def test_simulate_streams_never_overwrites_a_foreign_file(short, tmp_path, foreign):
+    assert short.attrs["seed"] == 4
+    path = stream_path(tmp_path, 0, 4)
+    foreign(short.copy(), path)
+    before = path.read_bytes()
+    with pytest.raises(ValueError, match=rf"{path.name}: not a stream simulated for seed 0"):
+        simulate_streams([0], n_trials=4, out_dir=tmp_path, jobs=1)
+    assert path.read_bytes() == before
 
 
 def test_simulate_streams_bad_arguments(tmp_path):
@@ -135,3 +154,24 @@ def test_simulate_streams_bad_arguments(tmp_path):
         simulate_streams([1], n_trials=1, out_dir=tmp_path, jobs=0)
     with pytest.raises(TypeError, match="seed"):
         record_stream(seed="zero", n_trials=1)
+
+
+def test_read_stream_reads_only_the_needed_signals(short, tmp_path):
+    path = tmp_path / "s.parquet"
+    short.drop(columns=["object", "phase"]).to_parquet(path)
+    df = read_stream(path, ["wrist_flexion_load", "elbow_position"])
+    assert list(df.columns) == [
+        "time",
+        "trial",
+        "object",
+        "phase",
+        "elbow_position",
+        "wrist_flexion_load",
+    ]
+    assert (df["object"] == "unknown").all() and (df["phase"] == "unknown").all()
+    np.testing.assert_array_equal(df["elbow_position"], short["elbow_position"])
+    np.testing.assert_array_equal(df["trial"], short["trial"])
+    with pytest.raises(ValueError, match=r"missing signal\(s\) shoulder_load$"):
+        read_stream(short[["time", "elbow_load"]], ["elbow_load", "shoulder_load"])
+    with pytest.raises(ValueError, match="no signal column"):
+        read_stream(short[["time", "trial"]])
