@@ -1,14 +1,16 @@
 """The ``bento-gym`` command line: one subcommand per module in :mod:`bento_gym.commands`.
 
-Each subcommand module defines ``HELP`` (one line), ``configure(parser)`` adding its
-arguments, and ``main(args) -> int``. A ``ValueError`` or ``FileNotFoundError``
-raised by a subcommand is bad input: it is printed as one line, with exit code 2.
+Each subcommand module (named after it, a Python keyword with a trailing ``_``: ``import_``)
+defines ``HELP`` (one line), ``configure(parser)`` adding its arguments, and
+``main(args) -> int``. A ``ValueError`` or ``FileNotFoundError`` raised by a subcommand is
+bad input: it is printed as one line, with exit code 2.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import keyword
 import sys
 
 __all__ = ["main"]
@@ -19,6 +21,7 @@ SUBCOMMANDS: dict[str, str] = {
     "simulate": "Simulate the Bento Arm sorting session and write streams as Parquet.",
     "plot": "Redraw the figures and tables of a finished run from DIR/results.parquet.",
     "render": "Render a sorting trial of the simulated arm to a video or GIF.",
+    "import": "Import a real arm's CSV or Parquet log as a stream (names, units, rate).",
 }
 
 
@@ -30,7 +33,9 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for name, help_text in SUBCOMMANDS.items():
-        module = importlib.import_module(f"bento_gym.commands.{name}")
+        module = importlib.import_module(
+            f"bento_gym.commands.{name}{'_' * keyword.iskeyword(name)}"
+        )
         sub_parser = sub.add_parser(name, help=help_text, description=help_text)
         module.configure(sub_parser)
         sub_parser.set_defaults(_module=module)
