@@ -4,8 +4,13 @@ A config has these tables (``[streams]`` and at least one representation table a
 every other table and key has a default):
 
 * ``[experiment]``: ``name``, ``description``.
-* ``[streams]``: ``seeds`` (one simulated session per seed), ``trials`` (per session).
-* ``[sensors]``: ``subsets``, names from :data:`bento_gym.SENSOR_SUBSETS` (``"2d"``, ...).
+* ``[streams]``: ``seeds`` (one simulated session per seed), ``trials`` (per session); or
+  ``files`` (recorded streams, Parquet or CSV, paths relative to the config file) with, for
+  CSV logs, ``[streams.csv]``: the options of ``bento-gym import`` (``columns``, ``map``,
+  ``units``, ``rate_hz``, ``resample_hz``, ``resample``; see :mod:`bento_gym.importing`).
+* ``[sensors]``: ``subsets``, names from :data:`bento_gym.SENSOR_SUBSETS` (``"2d"``, ...),
+  and/or ``signals``, a custom list of signal names (one more subset, named ``"custom"``;
+  given alone, it is the only one).
 * ``[gvf]``: the question and its learner: ``cumulant`` (a signal name), ``gamma``,
   ``lambda``, ``alpha``, ``alpha_per_active``.
 * one table per representation, lists swept as a product, declared with the representation
@@ -26,7 +31,7 @@ import difflib
 import math
 import tomllib
 from collections.abc import Mapping
-from dataclasses import MISSING, dataclass, field, fields
+from dataclasses import MISSING, dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
@@ -42,9 +47,11 @@ from bento_gym.experiment.checks import (
     text,
 )
 from bento_gym.experiment.coders import REPRESENTATIONS, tables
+from bento_gym.importing import ImportOptions, import_options
 from bento_gym.signals import SENSOR_SUBSETS, SIGNALS
 
 __all__ = [
+    "CUSTOM",
     "ExperimentConfig",
     "ExperimentInfo",
     "GVFConfig",
@@ -66,14 +73,39 @@ class ExperimentInfo:
     """Free text for the reader of the config."""
 
 
+_CSV_KEYS = ("columns", "map", "units", "rate_hz", "resample_hz", "resample")
+
+
+def _csv_options(v: Any) -> ImportOptions:
+    """A ``[streams.csv]`` table: the options of ``bento-gym import``."""
+    if not isinstance(v, dict):
+        raise Bad(f"expected a table of {', '.join(_CSV_KEYS)}, got {v!r}")
+    unknown = [k for k in v if k not in _CSV_KEYS]
+    if unknown:
+        raise Bad(f"unknown key {unknown[0]!r}; allowed: {', '.join(_CSV_KEYS)}")
+    kwargs = {("mapping" if k == "map" else k): value for k, value in v.items()}
+    try:
+        return import_options(**kwargs)
+    except (TypeError, ValueError) as exc:
+        raise Bad(str(exc)) from None
+
+
 @dataclass(frozen=True)
 class StreamsConfig:
-    """The simulated sorting sessions learned on (``[streams]``)."""
+    """The sorting sessions learned on (``[streams]``): simulated by seed, or files."""
 
     seeds: tuple[int, ...] = field(default=(0,), metadata=spec(ints(0)))
     """Stream seeds: each is one shuffled session of the scripted operator, simulated once."""
     trials: int = field(default=90, metadata=spec(integer(1)))
     """Sorting trials per session (the paper: 90, about 16 minutes at 30 Hz)."""
+    files: tuple[str, ...] = field(default=(), metadata=spec(list_of(text, "file paths")))
+    """Recorded streams instead of seeds, one stream each (absolute once loaded)."""
+    csv: ImportOptions = field(default=ImportOptions(), metadata=spec(_csv_options))
+    """How CSV files of ``files`` are imported (``[streams.csv]``)."""
+
+
+CUSTOM = "custom"
+"""The name of the subset ``[sensors] signals`` defines."""
 
 
 @dataclass(frozen=True)
@@ -87,6 +119,15 @@ class SensorsConfig:
         ),
     )
     """Names of :data:`bento_gym.SENSOR_SUBSETS`, one sweep axis."""
+    signals: tuple[str, ...] = field(
+        default=(), metadata=spec(list_of(choice(SIGNALS), "signal names"))
+    )
+    """A custom subset of signal names, swept as the subset ``"custom"``."""
+
+    def sets(self) -> dict[str, tuple[str, ...]]:
+        """Every swept subset: its name -> its signals."""
+        named = {name: SENSOR_SUBSETS[name] for name in self.subsets}
+        return named | ({CUSTOM: self.signals} if self.signals else {})
 
 
 @dataclass(frozen=True)
@@ -190,12 +231,45 @@ def _check_consistency(source: str, tables: Mapping[str, Any]) -> None:
                 raise ValueError(f"{source}: [{entry.table}].{exc}") from None
 
 
-def parse_config(data: Mapping[str, Any], source: str = "<config>") -> ExperimentConfig:
+def _resolve_streams(
+    source: str, table: Mapping[str, Any], streams: StreamsConfig, base: Path
+) -> StreamsConfig:
+    if not streams.files:
+        if "csv" in table:
+            raise ValueError(f"{source}: [streams].csv: only with files")
+        return streams
+    for key in ("seeds", "trials"):
+        if key in table:
+            raise ValueError(
+                f"{source}: [streams].{key}: give seeds (simulated) or files, not both"
+            )
+    files = []
+    for name in streams.files:
+        path = (base / name).resolve()
+        if not path.is_file():
+            what = "is a directory" if path.is_dir() else "does not exist"
+            raise ValueError(f"{source}: [streams].files: {name!r} {what} ({path})")
+        files.append(str(path))
+    if len({Path(f).name for f in files}) != len(files):
+        raise ValueError(f"{source}: [streams].files: two files share a name: {streams.files}")
+    return replace(streams, seeds=(), files=tuple(files))
+
+
+def _resolve_sensors(table: Mapping[str, Any], sensors: SensorsConfig) -> SensorsConfig:
+    if sensors.signals and "subsets" not in table:
+        return replace(sensors, subsets=())
+    return sensors
+
+
+def parse_config(
+    data: Mapping[str, Any], source: str = "<config>", base: str | Path | None = None
+) -> ExperimentConfig:
     """Check a parsed TOML document and build the config.
 
     Args:
         data: The document, as :func:`tomllib.loads` returns it.
         source: Name used in error messages (normally the file path).
+        base: The folder ``[streams] files`` are relative to (default: the current one).
 
     Returns:
         The validated config.
@@ -224,6 +298,11 @@ def parse_config(data: Mapping[str, Any], source: str = "<config>") -> Experimen
             + ", ".join(f"[{n}]" for n in tables())
         )
     _check_consistency(source, present)
+    sections["streams"] = _resolve_streams(
+        source, data["streams"], sections["streams"], Path(base or ".")
+    )
+    if "sensors" in sections:
+        sections["sensors"] = _resolve_sensors(data["sensors"], sections["sensors"])
     config = ExperimentConfig(**sections, tables=present)
     return config
 
@@ -248,4 +327,4 @@ def load_config(path: str | Path) -> ExperimentConfig:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"{path}: not valid TOML: {exc}") from None
-    return parse_config(data, source=str(path))
+    return parse_config(data, source=str(path), base=path.parent)

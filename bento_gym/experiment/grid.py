@@ -2,17 +2,20 @@
 
 A run id says what the run is and is stable across sessions, so a results directory can be
 resumed: e.g. ``skc__12d__K8000__eta0.025__seed3__stream2`` or
-``tc__8d__tiles4__tilings16__mem65536__stream0``. The coder's part of the id, its parameters
-and its cost come from its entry in :data:`bento_gym.experiment.coders.REPRESENTATIONS`.
+``tc__8d__tiles4__tilings16__mem65536__stream0``. A stream is a seed, or for ``[streams]
+files`` the file's index in the list (its name is the row's ``stream_file``). The coder's
+part of the id, its parameters and its cost come from its entry in
+:data:`bento_gym.experiment.coders.REPRESENTATIONS`.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from bento_gym.experiment.coders import REPRESENTATIONS, Representation, param_columns
-from bento_gym.experiment.config import ExperimentConfig, GVFConfig, RunOptions
+from bento_gym.experiment.config import CUSTOM, ExperimentConfig, GVFConfig, RunOptions
 from bento_gym.signals import SENSOR_SUBSETS
 
 __all__ = ["RunSpec", "expand"]
@@ -27,15 +30,24 @@ class RunSpec:
     params: tuple[tuple[str, Any], ...]
     """The coder's parameters, as ``(name, value)`` pairs in the entry's order."""
     sensors: str
-    """Name of the sensor subset (a key of :data:`bento_gym.SENSOR_SUBSETS`)."""
+    """Name of the sensor subset (a key of :data:`bento_gym.SENSOR_SUBSETS`, or ``"custom"``)."""
     stream: int
-    """Stream seed."""
+    """Stream seed, or the index of the stream's file in ``[streams] files``."""
     trials: int
-    """Trials in the stream."""
+    """Trials in a simulated stream (0 for a file: it holds what was recorded)."""
     gvf: GVFConfig
     """The question and learner."""
     options: RunOptions
     """Measurement options."""
+    stream_file: str | None = None
+    """The stream's file name, for a stream from ``[streams] files``."""
+    custom: tuple[str, ...] = ()
+    """The signals of a custom subset (``[sensors] signals``); empty for a named one."""
+
+    @property
+    def signals(self) -> tuple[str, ...]:
+        """The observed signals."""
+        return self.custom or SENSOR_SUBSETS[self.sensors]
 
     @property
     def entry(self) -> Representation:
@@ -50,7 +62,7 @@ class RunSpec:
     @property
     def dims(self) -> int:
         """Number of observed signals."""
-        return len(SENSOR_SUBSETS[self.sensors])
+        return len(self.signals)
 
     @property
     def run_id(self) -> str:
@@ -74,6 +86,7 @@ class RunSpec:
             "sensors": self.sensors,
             "dims": self.dims,
             "stream": self.stream,
+            **({"stream_file": self.stream_file} if self.stream_file is not None else {}),
             "trials": self.trials,
             **coder,
             "cumulant": self.gvf.cumulant,
@@ -93,19 +106,25 @@ def expand(config: ExperimentConfig) -> list[RunSpec]:
     Returns:
         One spec per run; run ids are unique.
     """
+    files = [Path(f).name for f in config.streams.files]
+    streams = [(i, name) for i, name in enumerate(files)] or [
+        (seed, None) for seed in config.streams.seeds
+    ]
     return [
         RunSpec(
             representation=entry.name,
             params=tuple(params.items()),
             sensors=sensors,
             stream=stream,
-            trials=config.streams.trials,
+            trials=0 if files else config.streams.trials,
             gvf=config.gvf,
             options=config.run,
+            stream_file=name,
+            custom=signals if sensors == CUSTOM else (),
         )
         for entry in REPRESENTATIONS.values()
         if entry.table in config.tables
         for params in entry.expand(config.tables[entry.table])
-        for sensors in config.sensors.subsets
-        for stream in config.streams.seeds
+        for sensors, signals in config.sensors.sets().items()
+        for stream, name in streams
     ]

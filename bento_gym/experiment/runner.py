@@ -4,7 +4,10 @@ Layout of a results directory ``DIR``:
 
 * ``DIR/experiment.json``: the fields that change a run's numbers but not its id (trials,
   the GVF, the run options); resuming with different ones is refused.
-* ``DIR/streams/``: the simulated streams, one Parquet file per seed (cached).
+* ``DIR/streams/``: the simulated streams, one Parquet file per seed (cached), or the CSV logs
+  of ``[streams] files`` imported (see :mod:`bento_gym.experiment.sources`); for files,
+  ``experiment.json`` lists each one's name and SHA-256, and each row has ``stream_file``
+  and ``stream_sha256``.
 * ``DIR/runs/<run_id>.parquet``: one results row per finished run, written atomically
   (temporary file, then :func:`os.replace`) the moment the run finishes; its prediction trace
   is in ``DIR/traces/<run_id>.parquet`` (and its whole log in ``DIR/logs/`` if asked), written
@@ -41,9 +44,9 @@ from tqdm import tqdm
 from bento_gym.experiment.coders import param_columns
 from bento_gym.experiment.config import ExperimentConfig
 from bento_gym.experiment.grid import RunSpec, expand
+from bento_gym.experiment.sources import file_records, resolve_streams
 from bento_gym.experiment.tasks import run_task
 from bento_gym.files import atomic_path, write_parquet_atomic
-from bento_gym.recording import simulate_streams
 from bento_gym.streams import read_stream
 
 __all__ = ["BACKENDS", "read_results", "run_experiment"]
@@ -69,16 +72,19 @@ def _save_run(out: Path, result: dict[str, Any]) -> None:
     write_parquet_atomic(_row_frame(result["row"]), out / "runs" / f"{run_id}.parquet")
 
 
-def _check_fingerprint(out: Path, config: ExperimentConfig) -> None:
+def _check_fingerprint(out: Path, config: ExperimentConfig, records: list[dict[str, str]]) -> None:
     fingerprint = {
         "trials": config.streams.trials,
         "gvf": asdict(config.gvf),
         "run": asdict(config.run),
     }
+    optional = {"files": records, "custom_signals": list(config.sensors.signals)}
+    fingerprint |= {key: value for key, value in optional.items() if value}
     path = out / "experiment.json"
     if path.exists():
         before = json.loads(path.read_text())
-        for key, value in fingerprint.items():
+        for key in [*fingerprint, *(k for k in optional if k in before and k not in fingerprint)]:
+            value = fingerprint.get(key)
             if before.get(key) != value:
                 raise ValueError(
                     f"--out {out}: was run with a different {key} ({before.get(key)}), "
@@ -95,14 +101,20 @@ def _check_stream_lengths(config: ExperimentConfig, streams: dict[int, Path]) ->
 
     from agents import complete_returns
 
-    for seed, path in streams.items():
+    for stream, path in streams.items():
         n = pq.read_metadata(path).num_rows
-        if not complete_returns(config.gvf.gamma, n).any():
-            raise ValueError(
-                f"[streams].trials: {config.streams.trials} trials give {n} steps (stream "
-                f"{seed}), too few for any complete return at gamma {config.gvf.gamma:g}; "
-                "use more trials"
-            )
+        if complete_returns(config.gvf.gamma, n).any():
+            continue
+        if config.streams.files:
+            where = f"[streams].files: {Path(config.streams.files[stream]).name} has {n} steps"
+            advice = "use a longer log"
+        else:
+            where = f"[streams].trials: {config.streams.trials} trials give {n} steps"
+            where += f" (stream {stream})"
+            advice = "use more trials"
+        raise ValueError(
+            f"{where}, too few for any complete return at gamma {config.gvf.gamma:g}; {advice}"
+        )
 
 
 @contextlib.contextmanager
@@ -213,7 +225,8 @@ def run_experiment(
         backend: ``"local"`` or ``"dask"``.
         scheduler: Address of a running Dask scheduler (``tcp://HOST:PORT``), for ``"dask"``.
         progress: Show a progress bar with ETA on stderr.
-        streams_dir: Where simulated streams are cached (default ``out/streams``).
+        streams_dir: Where simulated (and imported) streams are cached (default
+            ``out/streams``); a file there that the simulator did not write is never replaced.
 
     Returns:
         ``out/results.parquet``'s contents: one row per run of the grid, in grid order.
@@ -231,18 +244,14 @@ def run_experiment(
     if not isinstance(jobs, int) or isinstance(jobs, bool) or jobs < 1:
         raise ValueError(f"jobs: expected an int >= 1, got {jobs!r}")
     out = Path(out)
-    _check_fingerprint(out, config)
+    records = file_records(config)
+    _check_fingerprint(out, config, records)
     specs = expand(config)
-    seeds = list(config.streams.seeds)
     if progress:
-        print(
-            f"streams: {len(seeds)} x {config.streams.trials} trials (simulated once, cached)",
-            file=sys.stderr,
-        )
-    paths = simulate_streams(
-        seeds, config.streams.trials, Path(streams_dir or out / "streams"), jobs=jobs
-    )
-    streams = dict(zip(seeds, (Path(p) for p in paths), strict=True))
+        seeds, files = config.streams.seeds, config.streams.files
+        what = f"{len(seeds)} x {config.streams.trials} trials (simulated once, cached)"
+        print(f"streams: {f'{len(files)} file(s)' if files else what}", file=sys.stderr)
+    streams = resolve_streams(config, Path(streams_dir or out / "streams"), records, jobs)
     _check_stream_lengths(config, streams)
     pending = [s for s in specs if not (out / "runs" / f"{s.run_id}.parquet").exists()]
     pending.sort(key=lambda s: -s.cost)
@@ -257,6 +266,8 @@ def run_experiment(
     )
 
     def on_done(result: dict[str, Any]) -> None:
+        if records:
+            result["row"]["stream_sha256"] = records[result["row"]["stream"]]["sha256"]
         _save_run(out, result)
         bar.update()
 

@@ -39,7 +39,7 @@ import pandas as pd
 from agents import TrueOnlineTD, mae_last_fraction, prediction_log, realised_return, signal_range
 from bento_gym.experiment.coders import mean_active
 from bento_gym.experiment.grid import RunSpec
-from bento_gym.signals import SENSOR_SUBSETS, signal_bounds
+from bento_gym.signals import signal_bounds
 from bento_gym.streams import read_stream
 from bento_gym.timing import summarize_ns
 from representations import Coder
@@ -60,11 +60,11 @@ TIMING_COLUMNS: tuple[str, ...] = (
 _read_stream_once = functools.lru_cache(maxsize=8)(read_stream)
 
 
-def _load_stream(stream: pd.DataFrame | str | Path) -> pd.DataFrame:
-    """The stream itself, or the validated file, read once per process."""
+def _load_stream(stream: pd.DataFrame | str | Path, signals: tuple[str, ...]) -> pd.DataFrame:
+    """The stream itself, or the ``signals`` of the validated file, read once per process."""
     if isinstance(stream, pd.DataFrame):
         return stream
-    return _read_stream_once(str(Path(stream).resolve()))
+    return _read_stream_once(str(Path(stream).resolve()), signals)
 
 
 def _make_learner(spec: RunSpec, n_features: int) -> TrueOnlineTD:
@@ -113,8 +113,9 @@ def run_task(spec: RunSpec, stream: pd.DataFrame | str | Path) -> dict[str, Any]
 
     Args:
         spec: What to run.
-        stream: The stream (a DataFrame in the stream schema, or a Parquet path; a path is
-            read and validated once per process).
+        stream: The stream (a DataFrame in the stream schema, or a Parquet path; of a path,
+            only the observed signals and the cumulant are read and validated, once per
+            process).
 
     Returns:
         ``{"row": dict, "trace": DataFrame, "log": DataFrame | None}``: the results row
@@ -122,10 +123,10 @@ def run_task(spec: RunSpec, stream: pd.DataFrame | str | Path) -> dict[str, Any]
         stream, and the whole per-step log if ``log_predictions`` is set.
     """
     wall = time.perf_counter()
-    df = _load_stream(stream)
-    x = np.ascontiguousarray(df[list(SENSOR_SUBSETS[spec.sensors])].to_numpy(np.float64))
+    df = _load_stream(stream, (*spec.signals, spec.gvf.cumulant))
+    x = np.ascontiguousarray(df[list(spec.signals)].to_numpy(np.float64))
     cumulants = np.ascontiguousarray(df[spec.gvf.cumulant].to_numpy(np.float64))
-    low, high = signal_bounds(SENSOR_SUBSETS[spec.sensors])
+    low, high = signal_bounds(spec.signals)
     coder = spec.entry.build(low, high, spec.coder_params)
 
     indices, values = coder.features_batch(x)
