@@ -83,42 +83,54 @@ def validate_stream(df: pd.DataFrame, signals: Sequence[str] | None = None) -> p
     keep = select_signals(list(df.columns), signals)
     if len(df) == 0:
         raise ValueError("stream has no rows")
-    df = df.assign(
-        **{c: v for c, v in (("trial", 0), ("object", UNKNOWN), ("phase", UNKNOWN)) if c not in df}
-    )
-    out = pd.DataFrame(index=pd.RangeIndex(len(df)))
-    for column in ("time", "trial", *keep):
-        values = pd.to_numeric(df[column].reset_index(drop=True), errors="coerce")
-        bad = values.isna() & df[column].reset_index(drop=True).notna()
-        if bad.any():
-            row = int(np.flatnonzero(bad.to_numpy())[0])
-            raise ValueError(
-                f"stream column {column!r} is not numeric at row {row}: {df[column].iloc[row]!r}"
-            )
-        array = values.to_numpy(dtype=np.float64)
-        finite = np.isfinite(array)
-        if not finite.all():
-            row = int(np.flatnonzero(~finite)[0])
-            raise ValueError(f"stream column {column!r} has a NaN or infinite value at row {row}")
-        out[column] = array
-    steps = np.diff(out["time"].to_numpy())
+    # One float64 array per column, without copies where the column is float64 already, and
+    # one DataFrame built at the end: a long log costs about one copy of what is kept.
+    columns = {"time": _numeric(df, "time")}
+    steps = np.diff(columns["time"])
     if (steps <= 0).any():
         row = int(np.flatnonzero(steps <= 0)[0]) + 1
         raise ValueError(f"stream column 'time' does not strictly increase at row {row}")
-    trial = out["trial"].to_numpy()
+    trial = _numeric(df, "trial") if "trial" in df.columns else np.zeros(len(df))
     if (trial != np.round(trial)).any():
         row = int(np.flatnonzero(trial != np.round(trial))[0])
         raise ValueError(f"stream column 'trial' is not an integer at row {row}")
-    out["trial"] = trial.astype(np.int64)
+    columns["trial"] = trial.astype(np.int64)
     for column in ("object", "phase"):
-        values = df[column].reset_index(drop=True)
+        if column not in df.columns:
+            columns[column] = np.empty(len(df), dtype=object)
+            columns[column].fill(UNKNOWN)  # one shared str (np.full would make one per row)
+            continue
+        values = df[column]
         if values.isna().any():
             row = int(np.flatnonzero(values.isna().to_numpy())[0])
             raise ValueError(f"stream column {column!r} is missing a value at row {row}")
-        out[column] = values.astype(str)
-    out = out[["time", "trial", "object", "phase", *keep]]
+        columns[column] = values.astype(str).array
+    for column in keep:
+        columns[column] = _numeric(df, column)
+    out = pd.DataFrame(columns)
     out.attrs.update(df.attrs)
     return out
+
+
+def _numeric(df: pd.DataFrame, column: str) -> np.ndarray:
+    """A column as finite float64 (no copy if it is one already); errors name column and row."""
+    raw = df[column]
+    if pd.api.types.is_numeric_dtype(raw) and not pd.api.types.is_bool_dtype(raw):
+        array = raw.to_numpy(dtype=np.float64)
+    else:
+        values = pd.to_numeric(raw, errors="coerce")
+        bad = (values.isna() & raw.notna()).to_numpy()
+        if bad.any():
+            row = int(np.flatnonzero(bad)[0])
+            raise ValueError(
+                f"stream column {column!r} is not numeric at row {row}: {raw.iloc[row]!r}"
+            )
+        array = values.to_numpy(dtype=np.float64)
+    finite = np.isfinite(array)
+    if not finite.all():
+        row = int(np.flatnonzero(~finite)[0])
+        raise ValueError(f"stream column {column!r} has a NaN or infinite value at row {row}")
+    return array
 
 
 def read_stream(
