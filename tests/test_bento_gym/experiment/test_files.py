@@ -149,3 +149,14 @@ def test_a_file_without_a_needed_signal_is_named_before_any_run(sample, tmp_path
     ):
         run_experiment(load_config(config), tmp_path / "out", jobs=1, progress=False)
     assert not (tmp_path / "out" / "runs").exists()
+
+
+def test_a_file_in_the_wrong_unit_warns_naming_signal_and_unit(sample, tmp_path):
+    log = sample["stream"][["time", *LOGGED]].copy()
+    log["shoulder_position"] = np.degrees(log["shoulder_position"])
+    write_stream(log, tmp_path / "deg.parquet")
+    config = tmp_path / "c.toml"
+    config.write_text(CONFIG.replace("logs/arm.csv", "deg.parquet"))
+    with pytest.warns(UserWarning, match=r"deg.parquet: \d+% of shoulder_position .* 'deg'"):
+        results = run_experiment(load_config(config), tmp_path / "out", jobs=1, progress=False)
+    assert results["stream_file"].tolist() == ["deg.parquet"]
