@@ -217,6 +217,8 @@ def _read_csv(path: Path, options: ImportOptions) -> tuple[pd.DataFrame, _Rows]:
             f"{path}: row {line}: {saw} fields where the first row has {expected} "
             "(ragged CSV: columns past the last named one)"
         ) from None
+    filled = np.flatnonzero(df.notna().any(axis=1).to_numpy())
+    df = df.iloc[: filled[-1] + 1 if len(filled) else 0]  # blank lines at the end
     if not header:
         if df.shape[1] != len(options.columns):
             raise ValueError(

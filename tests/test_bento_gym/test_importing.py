@@ -67,6 +67,9 @@ def test_header_less_ticks_at_100_hz(tmp_path, rng):
     assert stream.attrs["units"] == dict.fromkeys(POSITIONS, "ticks")
     assert stream.attrs["source_rate_hz"] == pytest.approx(100)
     assert len(stream.attrs["sha256"]) == 64
+    path.write_text(path.read_text() + "\n\n")  # blank lines at the end are not rows
+    again = import_log(path, _options())
+    np.testing.assert_array_equal(again[POSITIONS].to_numpy(), stream[POSITIONS].to_numpy())
 
 
 @pytest.mark.parametrize("method", ["hold", "linear"])
