@@ -190,17 +190,12 @@ def sha256_file(path: str | os.PathLike[str]) -> str:
     return digest.hexdigest()
 
 
-class _Rows:
+def _rows(first_line: int | None) -> Callable[[int], int]:
     """Turns a data-row index into the row a message names (see the module docstring)."""
-
-    def __init__(self, first_line: int | None) -> None:
-        self.first_line = first_line
-
-    def __call__(self, index: int) -> int:
-        return index if self.first_line is None else index + self.first_line
+    return lambda index: index if first_line is None else index + first_line
 
 
-def _read_csv(path: Path, options: ImportOptions) -> tuple[pd.DataFrame, _Rows]:
+def _read_csv(path: Path, options: ImportOptions) -> tuple[pd.DataFrame, Callable[[int], int]]:
     header = options.columns is None
     try:
         df = pd.read_csv(
@@ -226,17 +221,17 @@ def _read_csv(path: Path, options: ImportOptions) -> tuple[pd.DataFrame, _Rows]:
                 f"{df.shape[1]} (row 1)"
             )
         df.columns = list(options.columns)
-    return df, _Rows(2 if header else 1)
+    return df, _rows(2 if header else 1)
 
 
-def _read_parquet(path: Path, options: ImportOptions) -> tuple[pd.DataFrame, _Rows]:
+def _read_parquet(path: Path, options: ImportOptions) -> tuple[pd.DataFrame, Callable[[int], int]]:
     import pyarrow.parquet as pq
 
     if options.columns is not None:
         raise ValueError(f"{path}: columns names a header-less CSV's fields; for Parquet use map")
     wanted = set(_TARGETS) | {h for h, _ in options.mapping}
     names = [n for n in pq.read_schema(path).names if n in wanted]
-    return pq.read_table(path, columns=names).to_pandas(), _Rows(None)
+    return pq.read_table(path, columns=names).to_pandas(), _rows(None)
 
 
 def _name_columns(
@@ -261,7 +256,7 @@ def _name_columns(
     return df, ignored
 
 
-def _numeric(path: Path, df: pd.DataFrame, column: str, rows: _Rows) -> np.ndarray:
+def _numeric(path: Path, df: pd.DataFrame, column: str, rows: Callable[[int], int]) -> np.ndarray:
     raw = df[column]
     values = pd.to_numeric(raw, errors="coerce").to_numpy(np.float64)
     bad = ~np.isfinite(values)
@@ -277,7 +272,9 @@ def _numeric(path: Path, df: pd.DataFrame, column: str, rows: _Rows) -> np.ndarr
     return values
 
 
-def _time(path: Path, df: pd.DataFrame, options: ImportOptions, rows: _Rows) -> np.ndarray:
+def _time(
+    path: Path, df: pd.DataFrame, options: ImportOptions, rows: Callable[[int], int]
+) -> np.ndarray:
     if "time" in df.columns:
         if options.rate_hz is not None:
             raise ValueError(f"{path}: has a time column and a rate_hz was given; give only one")

@@ -168,7 +168,11 @@ def _run_dask(
         ) from None
     with Client(scheduler) as client:
         needed = sorted({spec.stream for spec in pending})
-        data = {seed: client.scatter(read_stream(streams[seed]), broadcast=True) for seed in needed}
+        signals = {s for spec in pending for s in (*spec.signals, spec.gvf.cumulant)}
+        data = {
+            seed: client.scatter(read_stream(streams[seed], sorted(signals)), broadcast=True)
+            for seed in needed
+        }
         # Unique keys: another sweep on the same cluster may have runs with the same ids.
         session = uuid.uuid4().hex[:12]
         futures = [
