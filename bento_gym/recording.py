@@ -113,13 +113,26 @@ def record_stream(
     return df
 
 
-def _cached(path: Path, operator: str, mode: str | None) -> bool:
-    if not path.is_file():
+def _cached(path: Path, seed: int, n_trials: int, operator: str, mode: str | None) -> bool:
+    """Whether ``path`` holds this stream already; ``False`` when it is missing or stale.
+
+    Raises:
+        ValueError: ``path`` exists but the simulator did not write it (no recording metadata
+            of ``seed`` and ``n_trials``): it is someone's data and is never overwritten.
+    """
+    if not path.exists():
         return False
     try:
-        meta = read_stream_metadata(path)
-    except (OSError, ValueError):  # unreadable or foreign file: simulate it again
-        return False
+        meta = read_stream_metadata(path) if path.is_file() else {}
+    except (OSError, ValueError):
+        meta = {}
+    ours = meta.get("seed") == seed and len(meta.get("landed", ())) == n_trials
+    if not ours or "model_version" not in meta:
+        raise ValueError(
+            f"{path}: not a stream simulated for seed {seed} with {n_trials} trials (no such "
+            "recording metadata), so it is not overwritten; move it away or use another "
+            "--streams-dir"
+        )
     # A scripted stream written before operators were recorded has no "operator".
     same = meta.get("operator", "scripted") == operator and meta.get("mode") == mode
     version = HUMAN_VERSION if operator == "human" else None
@@ -146,7 +159,9 @@ def simulate_streams(
     """Simulate one stream per seed in parallel processes and write each as Parquet.
 
     A file that already holds the same seed, ``n_trials``, operator and mode from the same model
-    version is reused. Each file is written atomically (temporary file, then ``os.replace``).
+    version is reused; a stale one the simulator wrote is replaced. A file the simulator did not
+    write (its metadata is not this seed's recording) is never replaced: it is an error naming
+    it. Each file is written atomically (temporary file, then ``os.replace``).
 
     Args:
         seeds: One seed per stream.
@@ -158,6 +173,9 @@ def simulate_streams(
 
     Returns:
         The files' paths (see :func:`bento_gym.streams.stream_path`), in the order of ``seeds``.
+
+    Raises:
+        ValueError: A bad argument, or a foreign file under a stream's name (naming it).
     """
     seeds = [int(s) for s in seeds]
     if isinstance(n_trials, bool) or not isinstance(n_trials, int) or n_trials < 1:
@@ -173,7 +191,7 @@ def simulate_streams(
     todo = [
         (s, p)
         for s, p in dict(zip(seeds, paths, strict=True)).items()
-        if not _cached(p, operator, mode)
+        if not _cached(p, s, n_trials, operator, mode)
     ]
     workers = min(len(todo), jobs or os.cpu_count() or 1)
     if workers <= 1:

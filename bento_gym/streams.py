@@ -2,7 +2,10 @@
 
 A stream is a DataFrame with one row per 30 Hz control step: ``time`` (s, strictly
 increasing), ``trial`` (int), ``object`` (str), ``phase`` (str), then the 25 signals of
-:data:`bento_gym.signals.SIGNALS` (float64, SI units). A stream of the human operator
+:data:`bento_gym.signals.SIGNALS` (float64, SI units). Only ``time`` and one signal are
+required: a real arm's log may have some of the signals (those present keep the order of
+``SIGNALS``), and without ``trial``, ``object`` or ``phase`` it is one trial (0) of object and
+phase ``"unknown"``. A stream of the human operator
 (:class:`bento_gym.HumanOperator`) has two more columns, :data:`OPERATOR_COLUMNS`, after the
 signals: ``switch`` (int, 1 on the step the operator switched the active joint, else 0) and
 ``active_joint`` (int, the selected joint's index in :data:`bento_gym.signals.JOINTS`; in
@@ -10,8 +13,9 @@ joystick mode the first joint of the selected pair), so a GVF can predict them. 
 stream's ``attrs`` hold ``landed`` (the bin each trial's object came to rest in),
 ``model_version``, ``seed``, ``operator`` and (human) ``mode`` and ``operator_version``; a
 Parquet file written by :func:`write_stream` keeps its ``attrs`` in the file's metadata, with
-the ``sha256`` of its content (:func:`bento_gym.checksums.content_hash`), which
-:func:`read_stream` verifies: a corrupt file is an error naming it, never altered data.
+the ``sha256`` of its content (:func:`bento_gym.checksums.content_hash`) and one per column
+(``column_sha256``), which :func:`read_stream` verifies for the columns it reads: a corrupt
+file is an error naming it, never altered data.
 
 Recording sessions into streams is :mod:`bento_gym.recording`'s job; this module knows nothing
 of the simulator, so the replay env can use it without pulling the simulator in.
@@ -21,6 +25,7 @@ from __future__ import annotations
 
 import json
 import os
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -34,22 +39,50 @@ from bento_gym.signals import JOINTS, SIGNALS
 __all__ = [
     "COLUMNS",
     "OPERATOR_COLUMNS",
+    "UNKNOWN",
     "read_stream",
     "read_stream_metadata",
+    "select_signals",
     "stream_path",
     "validate_stream",
     "write_stream",
 ]
 
 COLUMNS: tuple[str, ...] = ("time", "trial", "object", "phase", *SIGNALS)
-# Optional integer columns, kept (in this order, after COLUMNS) when present, with their bounds.
+"""Every column of the full schema, in order."""
 OPERATOR_COLUMNS: tuple[str, ...] = ("switch", "active_joint")
+"""Optional integer columns of a human operator's stream, kept (in this order, last) if present."""
 _OPERATOR_BOUNDS = {"switch": (0, 1), "active_joint": (0, len(JOINTS) - 1)}
+UNKNOWN = "unknown"
+"""The ``object`` and ``phase`` of a stream that has no such column."""
 _META_KEY = b"bento_gym"
 
 
-def validate_stream(df: pd.DataFrame) -> pd.DataFrame:
+def select_signals(present: Sequence[str], signals: Sequence[str] | None) -> list[str]:
+    """The signals to keep, in the order of ``SIGNALS``: ``signals``, else every one present.
+
+    Raises:
+        ValueError: Naming the signals of ``signals`` not in ``present`` (or, for ``None``,
+            when no signal is present).
+    """
+    if signals is None:
+        keep = [s for s in SIGNALS if s in present]
+        if not keep:
+            raise ValueError(f"stream has no signal column; expected some of {', '.join(SIGNALS)}")
+        return keep
+    missing = [s for s in signals if s not in present]
+    if missing:
+        raise ValueError(f"stream is missing signal(s) {', '.join(missing)}")
+    return [s for s in SIGNALS if s in signals]
+
+
+def validate_stream(df: pd.DataFrame, signals: Sequence[str] | None = None) -> pd.DataFrame:
     """Check a stream against the schema and return it with canonical column order and dtypes.
+
+    Args:
+        df: The stream.
+        signals: The signals needed (all must be present; only they are kept); ``None`` keeps
+            every signal present.
 
     Raises:
         TypeError: When ``df`` is not a DataFrame.
@@ -58,54 +91,67 @@ def validate_stream(df: pd.DataFrame) -> pd.DataFrame:
     """
     if not isinstance(df, pd.DataFrame):
         raise TypeError(f"stream must be a pandas DataFrame, got {type(df).__name__}")
-    missing = [c for c in COLUMNS if c not in df.columns]
-    if missing:
-        raise ValueError(f"stream is missing column(s) {', '.join(missing)}")
+    if "time" not in df.columns:
+        raise ValueError("stream is missing column(s) time")
+    keep = select_signals(list(df.columns), signals)
     if len(df) == 0:
         raise ValueError("stream has no rows")
-    out = pd.DataFrame(index=pd.RangeIndex(len(df)))
-    for column in ("time", "trial", *SIGNALS):
-        if df[column].dtype.kind in "bcmM":  # bool, complex, timedelta, datetime
-            raise ValueError(
-                f"stream column {column!r} has dtype {df[column].dtype}; expected real numbers"
-            )
-        values = pd.to_numeric(df[column].reset_index(drop=True), errors="coerce")
-        bad = values.isna() & df[column].reset_index(drop=True).notna()
-        if bad.any():
-            row = int(np.flatnonzero(bad.to_numpy())[0])
-            raise ValueError(
-                f"stream column {column!r} is not numeric at row {row}: {df[column].iloc[row]!r}"
-            )
-        array = values.to_numpy(dtype=np.float64)
-        finite = np.isfinite(array)
-        if not finite.all():
-            row = int(np.flatnonzero(~finite)[0])
-            raise ValueError(f"stream column {column!r} has a NaN or infinite value at row {row}")
-        out[column] = array
-    steps = np.diff(out["time"].to_numpy())
+    # One float64 array per column, without copies where the column is float64 already, and
+    # one DataFrame built at the end: a long log costs about one copy of what is kept.
+    columns = {"time": _numeric(df, "time")}
+    steps = np.diff(columns["time"])
     if (steps <= 0).any():
         row = int(np.flatnonzero(steps <= 0)[0]) + 1
         raise ValueError(f"stream column 'time' does not strictly increase at row {row}")
-    trial = out["trial"].to_numpy()
+    trial = _numeric(df, "trial") if "trial" in df.columns else np.zeros(len(df))
     if (trial != np.round(trial)).any():
         row = int(np.flatnonzero(trial != np.round(trial))[0])
         raise ValueError(f"stream column 'trial' is not an integer at row {row}")
     if (np.abs(trial) >= 2.0**53).any():  # beyond exact float64 integers, near int64 overflow
         row = int(np.flatnonzero(np.abs(trial) >= 2.0**53)[0])
         raise ValueError(f"stream column 'trial' is out of range (|trial| < 2**53) at row {row}")
-    out["trial"] = trial.astype(np.int64)
-    extra = [c for c in OPERATOR_COLUMNS if c in df.columns]
-    for column in extra:
-        out[column] = _bounded_int(df[column].reset_index(drop=True), column)
+    columns["trial"] = trial.astype(np.int64)
     for column in ("object", "phase"):
-        values = df[column].reset_index(drop=True)
+        if column not in df.columns:
+            columns[column] = np.empty(len(df), dtype=object)
+            columns[column].fill(UNKNOWN)  # one shared str (np.full would make one per row)
+            continue
+        values = df[column]
         if values.isna().any():
             row = int(np.flatnonzero(values.isna().to_numpy())[0])
             raise ValueError(f"stream column {column!r} is missing a value at row {row}")
-        out[column] = values.astype(str)
-    out = out[[*COLUMNS, *extra]]
+        columns[column] = values.astype(str).array
+    for column in keep:
+        columns[column] = _numeric(df, column)
+    for column in OPERATOR_COLUMNS:
+        if column in df.columns:
+            columns[column] = _bounded_int(df[column].reset_index(drop=True), column)
+    out = pd.DataFrame(columns)
     out.attrs.update(df.attrs)
     return out
+
+
+def _numeric(df: pd.DataFrame, column: str) -> np.ndarray:
+    """A column as finite float64 (no copy if it is one already); errors name column and row."""
+    raw = df[column]
+    if raw.dtype.kind in "bcmM":  # bool, complex, timedelta, datetime
+        raise ValueError(f"stream column {column!r} has dtype {raw.dtype}; expected real numbers")
+    if pd.api.types.is_numeric_dtype(raw) and not pd.api.types.is_bool_dtype(raw):
+        array = raw.to_numpy(dtype=np.float64)
+    else:
+        values = pd.to_numeric(raw, errors="coerce")
+        bad = (values.isna() & raw.notna()).to_numpy()
+        if bad.any():
+            row = int(np.flatnonzero(bad)[0])
+            raise ValueError(
+                f"stream column {column!r} is not numeric at row {row}: {raw.iloc[row]!r}"
+            )
+        array = values.to_numpy(dtype=np.float64)
+    finite = np.isfinite(array)
+    if not finite.all():
+        row = int(np.flatnonzero(~finite)[0])
+        raise ValueError(f"stream column {column!r} has a NaN or infinite value at row {row}")
+    return array
 
 
 def _bounded_int(values: pd.Series, column: str) -> np.ndarray:
@@ -122,18 +168,27 @@ def _bounded_int(values: pd.Series, column: str) -> np.ndarray:
     return array.astype(np.int64)
 
 
-def read_stream(path_or_df: str | os.PathLike[str] | pd.DataFrame) -> pd.DataFrame:
+def read_stream(
+    path_or_df: str | os.PathLike[str] | pd.DataFrame, signals: Sequence[str] | None = None
+) -> pd.DataFrame:
     """Read a stream from a Parquet file (or take a DataFrame) and validate it.
+
+    Only the needed columns are read from a file (Parquet is stored column by column), so a
+    long log costs the memory of the signals used, not of all it holds.
+
+    Args:
+        path_or_df: A Parquet file or a DataFrame.
+        signals: The signals needed (see :func:`validate_stream`); ``None`` for all present.
 
     Raises:
         FileNotFoundError: When the file does not exist.
         IsADirectoryError: When the path is a directory.
-        ValueError: The file is not readable Parquet (truncated, empty, random bytes), its
-            content does not match the hash it was written with, or see
+        ValueError: The file is not readable Parquet (truncated, empty, random bytes; a CSV
+            log), a column read does not match the hash it was written with, or see
             :func:`validate_stream`; one line naming the file.
     """
     if isinstance(path_or_df, pd.DataFrame):
-        return validate_stream(path_or_df)
+        return validate_stream(path_or_df, signals)
     path = Path(path_or_df)
     if path.is_dir():
         raise IsADirectoryError(f"stream file {path} is a directory")
@@ -143,19 +198,50 @@ def read_stream(path_or_df: str | os.PathLike[str] | pd.DataFrame) -> pd.DataFra
     import pyarrow.parquet as pq
 
     try:
-        table = pq.read_table(path)
-        attrs = _attrs(table.schema)
-        df = table.to_pandas()
-    except (OSError, ValueError, KeyError, UnicodeDecodeError, pa.ArrowException) as exc:
+        schema = pq.read_schema(path)
+        attrs = _attrs(schema)
+        keep = select_signals(schema.names, signals)
+        extra = [c for c in OPERATOR_COLUMNS if c in schema.names]
+        columns = [c for c in ("time", "trial", "object", "phase") if c in schema.names]
+        df = pq.read_table(path, columns=[*columns, *keep, *extra]).to_pandas()
+    except pa.ArrowInvalid:
+        raise ValueError(
+            f"stream file {path}: not a readable Parquet stream (truncated or corrupt; a CSV "
+            "log goes through `bento-gym import` first)"
+        ) from None
+    except (OSError, KeyError, UnicodeDecodeError, pa.ArrowException) as exc:
         reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise ValueError(f"stream file {path}: not a readable Parquet stream ({reason})") from None
-    if "sha256" in attrs and content_hash(df) != attrs["sha256"]:
-        raise ValueError(f"stream file {path}: content does not match its SHA-256 (corrupt file)")
-    df.attrs.update(attrs)
-    try:
-        return validate_stream(df)
     except ValueError as exc:
         raise ValueError(f"stream file {path}: {exc}") from None
+    _verify(path, df, attrs, schema.names)
+    df.attrs.update(attrs)
+    try:
+        return validate_stream(df, keep)
+    except ValueError as exc:
+        raise ValueError(f"stream file {path}: {exc}") from None
+
+
+def _verify(path: Path, df: pd.DataFrame, attrs: dict, names: Sequence[str]) -> None:
+    """Refuse a file whose columns read do not hash to what was written.
+
+    Files with per-column hashes are checked column by column, and must hold exactly the
+    columns hashed (a renamed one is corruption too); older ones, with one hash of the whole
+    content, only when every column was read.
+    """
+    hashes = attrs.get("column_sha256")
+    if hashes is not None:
+        bad = [c for c in df.columns if c not in hashes or content_hash(df[[c]]) != hashes[c]]
+        bad += [c for c in hashes if c not in names]
+    elif "sha256" in attrs and len(df.columns) == len(names):
+        bad = [] if content_hash(df) == attrs["sha256"] else ["(content)"]
+    else:
+        bad = []
+    if bad:
+        raise ValueError(
+            f"stream file {path}: column(s) {', '.join(bad)} do not match their SHA-256 "
+            "(corrupt file)"
+        )
 
 
 def stream_path(
@@ -191,7 +277,11 @@ def write_stream(df: pd.DataFrame, path: str | os.PathLike[str], **options: Any)
     path = Path(path)
     table = pa.Table.from_pandas(df, preserve_index=False)
     meta = dict(table.schema.metadata or {})
-    attrs = df.attrs | {"sha256": content_hash(table.to_pandas())}
+    written = table.to_pandas()
+    attrs = df.attrs | {
+        "sha256": content_hash(written),
+        "column_sha256": {c: content_hash(written[[c]]) for c in written.columns},
+    }
     meta[_META_KEY] = json.dumps(attrs).encode()
     with atomic_path(path) as tmp:
         pq.write_table(table.replace_schema_metadata(meta), tmp, **options)

@@ -6,11 +6,15 @@ every other table and key has a default). Keys marked "may be a list" sweep thei
 * ``[experiment]``: ``name``, ``description``.
 * ``[streams]``: ``seeds``, ``trials`` (per session), ``construction`` (``"sessions"`` or
   ``"reshuffle"``), ``session`` (the reshuffled session's seed), ``operator``
-  (``"scripted"`` or ``"human"``), ``mode`` (the human's, ``"sequential"`` or ``"joystick"``).
+  (``"scripted"`` or ``"human"``), ``mode`` (the human's, ``"sequential"`` or ``"joystick"``);
+  or ``files`` (recorded streams, Parquet or CSV, paths relative to the config file) with, for
+  CSV logs, ``[streams.csv]``: the options of ``bento-gym import`` (``columns``, ``map``,
+  ``units``, ``rate_hz``, ``resample_hz``, ``resample``; see :mod:`bento_gym.importing`).
 * ``[sensors]``: ``subsets`` (``"2d"``, ``"8d"``, ``"12d"``, ``"all"`` or a name of
-  ``[sensors.custom]``, a table of ``name = [signals]``), ``bounds`` (``"physical"`` or
-  ``"calibration"``), ``temperatures`` (keep them or not), ``calibration_seconds``,
-  ``calibration_margin``.
+  ``[sensors.custom]``, a table of ``name = [signals]``), ``signals`` (a custom list of signal
+  names: one more subset, named ``"custom"``; given alone, it is the only one), ``bounds``
+  (``"physical"`` or ``"calibration"``), ``temperatures`` (keep them or not),
+  ``calibration_seconds``, ``calibration_margin``.
 * ``[gvf]``: the question and its learner: ``cumulant`` (a signal name), ``gamma``,
   ``lambda``, ``alpha``, ``alpha_per_active`` (the last two may be lists, swept).
 * ``[baselines]``: ``names`` (``persistence``, ``bias``, ``trial_lookup``), ``bin_seconds``.
@@ -33,7 +37,7 @@ import difflib
 import math
 import tomllib
 from collections.abc import Mapping
-from dataclasses import MISSING, dataclass, field, fields
+from dataclasses import MISSING, dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
@@ -54,12 +58,14 @@ from bento_gym.experiment.checks import (
 )
 from bento_gym.experiment.coders import REPRESENTATIONS, tables
 from bento_gym.human import MODES
+from bento_gym.importing import ImportOptions, import_options
 from bento_gym.operator import OPERATORS
 from bento_gym.signals import SENSOR_SUBSETS, SIGNALS, resolve_sensors
 
 __all__ = [
     "BOUNDS",
     "BUILTIN_SUBSETS",
+    "CUSTOM",
     "BaselinesConfig",
     "ExperimentConfig",
     "ExperimentInfo",
@@ -86,9 +92,26 @@ class ExperimentInfo:
     """Free text for the reader of the config."""
 
 
+_CSV_KEYS = ("columns", "map", "units", "rate_hz", "resample_hz", "resample")
+
+
+def _csv_options(v: Any) -> ImportOptions:
+    """A ``[streams.csv]`` table: the options of ``bento-gym import``."""
+    if not isinstance(v, dict):
+        raise Bad(f"expected a table of {', '.join(_CSV_KEYS)}, got {v!r}")
+    unknown = [k for k in v if k not in _CSV_KEYS]
+    if unknown:
+        raise Bad(f"unknown key {unknown[0]!r}; allowed: {', '.join(_CSV_KEYS)}")
+    kwargs = {("mapping" if k == "map" else k): value for k, value in v.items()}
+    try:
+        return import_options(**kwargs)
+    except (TypeError, ValueError) as exc:
+        raise Bad(str(exc)) from None
+
+
 @dataclass(frozen=True)
 class StreamsConfig:
-    """The simulated sorting sessions learned on (``[streams]``)."""
+    """The sorting sessions learned on (``[streams]``): simulated by seed, or files."""
 
     seeds: tuple[int, ...] = field(default=(0,), metadata=spec(ints(0)))
     """Stream seeds: with ``construction = "sessions"`` each is one simulated session; with
@@ -108,6 +131,10 @@ class StreamsConfig:
     """Who does the trials: ``"scripted"`` (the paper's routine) or ``"human"``."""
     mode: str = field(default="sequential", metadata=spec(choice(MODES)))
     """The human operator's control mode, ``"sequential"`` or ``"joystick"`` (else unused)."""
+    files: tuple[str, ...] = field(default=(), metadata=spec(list_of(text, "file paths")))
+    """Recorded streams instead of seeds, one stream each (absolute once loaded)."""
+    csv: ImportOptions = field(default=ImportOptions(), metadata=spec(_csv_options))
+    """How CSV files of ``files`` are imported (``[streams.csv]``)."""
 
 
 def _custom_subsets(v: Any) -> dict[str, tuple[str, ...]]:
@@ -115,14 +142,17 @@ def _custom_subsets(v: Any) -> dict[str, tuple[str, ...]]:
         raise Bad(f"expected a table of name = [signal names], got {v!r}")
     out = {}
     for name, signals in v.items():
-        if name in BUILTIN_SUBSETS:
-            raise Bad(f"{name!r} is a built-in subset; choose another name")
+        if name in (*BUILTIN_SUBSETS, CUSTOM):
+            raise Bad(f"{name!r} is a reserved subset name; choose another name")
         out[name] = list_of(choice(SIGNALS), "signal names")(signals)
     return out
 
 
 BUILTIN_SUBSETS: tuple[str, ...] = (*SENSOR_SUBSETS, "all")
 """Subset names every config knows: the paper's three and ``"all"`` (every signal)."""
+
+CUSTOM = "custom"
+"""The name of the subset ``[sensors] signals`` defines."""
 
 
 @dataclass(frozen=True)
@@ -153,10 +183,24 @@ class SensorsConfig:
     """``calibration``: seconds at the start of each stream whose min and max set the bounds."""
     calibration_margin: float = field(default=0.1, metadata=spec(real(0.0, 10.0)))
     """``calibration``: padding on each side, as a fraction of the calibration range."""
+    signals: tuple[str, ...] = field(
+        default=(), metadata=spec(list_of(choice(SIGNALS), "signal names"))
+    )
+    """A custom subset of signal names, swept as the subset ``"custom"``."""
 
-    def signals(self, subset: str, temperatures: bool = True) -> tuple[str, ...]:
+    def sets(self) -> dict[str, tuple[str, ...]]:
+        """Every swept subset: its name -> its signals (temperatures included)."""
+        named = {name: self.subset_signals(name) for name in self.subsets}
+        return named | ({CUSTOM: self.signals} if self.signals else {})
+
+    def subset_signals(self, subset: str, temperatures: bool = True) -> tuple[str, ...]:
         """The signal names of a subset (built-in or custom), without temperatures if asked."""
-        names = self.custom[subset] if subset in self.custom else resolve_sensors(subset)
+        if subset == CUSTOM and self.signals:
+            names = self.signals
+        elif subset in self.custom:
+            names = self.custom[subset]
+        else:
+            names = resolve_sensors(subset)
         return names if temperatures else tuple(n for n in names if not _is_temperature(n))
 
 
@@ -319,12 +363,45 @@ def _check_consistency(source: str, tables: Mapping[str, Any]) -> None:
                 raise ValueError(f"{source}: [{entry.table}].{exc}") from None
 
 
-def parse_config(data: Mapping[str, Any], source: str = "<config>") -> ExperimentConfig:
+def _resolve_streams(
+    source: str, table: Mapping[str, Any], streams: StreamsConfig, base: Path
+) -> StreamsConfig:
+    if not streams.files:
+        if "csv" in table:
+            raise ValueError(f"{source}: [streams].csv: only with files")
+        return streams
+    for key in ("seeds", "trials"):
+        if key in table:
+            raise ValueError(
+                f"{source}: [streams].{key}: give seeds (simulated) or files, not both"
+            )
+    files = []
+    for name in streams.files:
+        path = (base / name).resolve()
+        if not path.is_file():
+            what = "is a directory" if path.is_dir() else "does not exist"
+            raise ValueError(f"{source}: [streams].files: {name!r} {what} ({path})")
+        files.append(str(path))
+    if len({Path(f).name for f in files}) != len(files):
+        raise ValueError(f"{source}: [streams].files: two files share a name: {streams.files}")
+    return replace(streams, seeds=(), files=tuple(files))
+
+
+def _resolve_sensors(table: Mapping[str, Any], sensors: SensorsConfig) -> SensorsConfig:
+    if sensors.signals and "subsets" not in table:
+        return replace(sensors, subsets=())
+    return sensors
+
+
+def parse_config(
+    data: Mapping[str, Any], source: str = "<config>", base: str | Path | None = None
+) -> ExperimentConfig:
     """Check a parsed TOML document and build the config.
 
     Args:
         data: The document, as :func:`tomllib.loads` returns it.
         source: Name used in error messages (normally the file path).
+        base: The folder ``[streams] files`` are relative to (default: the current one).
 
     Returns:
         The validated config.
@@ -353,6 +430,11 @@ def parse_config(data: Mapping[str, Any], source: str = "<config>") -> Experimen
             + ", ".join(f"[{n}]" for n in tables())
         )
     _check_consistency(source, present)
+    sections["streams"] = _resolve_streams(
+        source, data["streams"], sections["streams"], Path(base or ".")
+    )
+    if "sensors" in sections:
+        sections["sensors"] = _resolve_sensors(data["sensors"], sections["sensors"])
     config = ExperimentConfig(**sections, tables=present)
     _check_subsets(source, config.sensors)
     return config
@@ -378,4 +460,4 @@ def load_config(path: str | Path) -> ExperimentConfig:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"{path}: not valid TOML: {exc}") from None
-    return parse_config(data, source=str(path))
+    return parse_config(data, source=str(path), base=path.parent)

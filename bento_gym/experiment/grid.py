@@ -7,7 +7,9 @@ adds one :class:`BaselineSpec` per (construction, stream).
 A run id says what the run is and is stable across sessions, so a results directory can be
 resumed: e.g. ``skc__12d__K8000__eta0.025__seed3__stream2`` or
 ``tc__8d__tiles4__tilings16__mem65536__stream0``; a non-default bounds or construction, and a
-swept step size, add a part (``...__calibration__reshuffle__alpha0.3pa__stream0``). The coder's
+swept step size, add a part (``...__calibration__reshuffle__alpha0.3pa__stream0``). A stream
+is a seed, or for ``[streams] files`` the file's index in the list (its name is the row's
+``stream_file``). The coder's
 part of the id, its parameters and its cost come from its entry in
 :data:`bento_gym.experiment.coders.REPRESENTATIONS`.
 """
@@ -15,6 +17,7 @@ part of the id, its parameters and its cost come from its entry in
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from bento_gym.experiment.checks import as_tuple
@@ -34,11 +37,11 @@ class RunSpec:
     params: tuple[tuple[str, Any], ...]
     """The coder's parameters, as ``(name, value)`` pairs in the entry's order."""
     sensors: str
-    """Name of the sensor subset (a key of :data:`bento_gym.SENSOR_SUBSETS`)."""
+    """Name of the sensor subset (a key of :data:`bento_gym.SENSOR_SUBSETS`, or ``"custom"``)."""
     stream: int
-    """Stream seed."""
+    """Stream seed, or the index of the stream's file in ``[streams] files``."""
     trials: int
-    """Trials in the stream."""
+    """Trials in a simulated stream (0 for a file: it holds what was recorded)."""
     gvf: GVFConfig
     """The question and learner (one step size)."""
     options: RunOptions
@@ -57,6 +60,8 @@ class RunSpec:
     """``calibration`` bounds: seconds at the stream's start that set them."""
     calibration_margin: float = 0.1
     """``calibration`` bounds: padding on each side, as a fraction of the range."""
+    stream_file: str | None = None
+    """The stream's file name, for a stream from ``[streams] files``."""
 
     def __post_init__(self) -> None:
         if not self.signals:
@@ -104,6 +109,7 @@ class RunSpec:
             "sensors": self.sensors,
             "dims": self.dims,
             "stream": self.stream,
+            **({"stream_file": self.stream_file} if self.stream_file is not None else {}),
             "trials": self.trials,
             "construction": self.construction,
             "bounds": self.bounds,
@@ -245,32 +251,37 @@ def expand(config: ExperimentConfig) -> list[Spec]:
     sensors = config.sensors
     constructions = as_tuple(config.streams.construction)
     variants = config.gvf.variants()
-    specs: list[RunSpec | BaselineSpec] = [
+    files = [Path(f).name for f in config.streams.files]
+    streams = [(i, name) for i, name in enumerate(files)] or [
+        (seed, None) for seed in config.streams.seeds
+    ]
+    specs: list[Spec] = [
         RunSpec(
             representation=entry.name,
             params=tuple(params.items()),
             sensors=subset,
             stream=stream,
-            trials=config.streams.trials,
+            trials=0 if files else config.streams.trials,
             gvf=gvf,
             options=config.run,
-            signals=sensors.signals(subset, temperatures),
+            signals=sensors.subset_signals(subset, temperatures),
             bounds=bounds,
             temperatures=temperatures,
             construction=construction,
             variant=tag,
             calibration_seconds=sensors.calibration_seconds,
             calibration_margin=sensors.calibration_margin,
+            stream_file=name,
         )
         for entry in REPRESENTATIONS.values()
         if entry.table in config.tables
         for params in entry.expand(config.tables[entry.table])
-        for subset in sensors.subsets
+        for subset in sensors.sets()
         for bounds in as_tuple(sensors.bounds)
         for temperatures in as_tuple(sensors.temperatures)
         for construction in constructions
         for tag, gvf in variants
-        for stream in config.streams.seeds
+        for stream, name in streams
     ]
     if config.baselines is not None:
         specs += [

@@ -22,6 +22,7 @@ from typing import Any
 from bento_gym.arm import MODEL_VERSION
 from bento_gym.experiment.config import ExperimentConfig
 from bento_gym.experiment.grid import Spec
+from bento_gym.experiment.sources import file_records
 from bento_gym.files import atomic_path
 
 __all__ = ["check_experiment", "fingerprint", "package_version", "row_is_done"]
@@ -44,6 +45,8 @@ def _settings(config: ExperimentConfig) -> dict[str, Any]:
         "gvf": asdict(config.gvf),
         "run": asdict(config.run),
     }
+    if streams.files:  # recorded streams: their names and SHA-256, so a changed file is seen
+        record["files"] = file_records(config)
     return json.loads(json.dumps(record))  # tuples as lists, as read back
 
 

@@ -6,7 +6,10 @@ Layout of a results directory ``DIR``:
   the GVF, the run options) and the model and package versions; resuming with different
   settings is refused (see :mod:`~bento_gym.experiment.identity`).
 * ``DIR/.lock``: held (``flock``) by the sweep writing ``DIR``; a second one is refused.
-* ``DIR/streams/``: the simulated streams, one Parquet file per seed (cached).
+* ``DIR/streams/``: the simulated streams, one Parquet file per seed (cached), or the CSV logs
+  of ``[streams] files`` imported (see :mod:`bento_gym.experiment.sources`); for files,
+  ``experiment.json`` lists each one's name and SHA-256, and each row has ``stream_file``
+  and ``stream_sha256``.
 * ``DIR/runs/<run_id>.parquet``: one results row per finished run, written atomically and
   durably (:func:`bento_gym.files.atomic_path`) the moment the run finishes, with its spec's
   ``fingerprint``; its prediction trace is in ``DIR/traces/<run_id>.parquet`` (and its whole
@@ -51,6 +54,7 @@ from bento_gym.experiment.coders import param_columns
 from bento_gym.experiment.config import ExperimentConfig
 from bento_gym.experiment.grid import Spec, expand, grid_size
 from bento_gym.experiment.identity import check_experiment, fingerprint, row_is_done
+from bento_gym.experiment.sources import file_records, resolve_streams
 from bento_gym.experiment.tasks import run_task
 from bento_gym.files import clean_stale_temps, exclusive_dir, write_parquet_atomic
 from bento_gym.streams import read_stream, read_stream_metadata
@@ -117,26 +121,38 @@ def _check_streams(config: ExperimentConfig, streams: dict[tuple[str, int], Path
     from agents import complete_returns
 
     calibrate = "calibration" in as_tuple(config.sensors.bounds)
-    for (construction, seed), path in streams.items():
+    for (construction, stream), path in streams.items():
         n = pq.read_metadata(path).num_rows
+        if config.streams.files:
+            where = f"[streams].files: {Path(config.streams.files[stream]).name} has {n} steps"
+            advice = "use a longer log"
+        else:
+            where = f"[streams].trials: {config.streams.trials} trials give {n} steps"
+            where += f" (stream {stream})"
+            advice = "use more trials"
         if not complete_returns(config.gvf.gamma, n).any():
             raise ValueError(
-                f"[streams].trials: {config.streams.trials} trials give {n} steps (stream "
-                f"{seed}), too few for any complete return at gamma {config.gvf.gamma:g}; "
-                "use more trials"
+                f"{where}, too few for any complete return at gamma {config.gvf.gamma:g}; {advice}"
             )
         seconds = config.sensors.calibration_seconds
         if calibrate and n / CONTROL_HZ <= seconds:
             raise ValueError(
                 f"[sensors].calibration_seconds: {seconds:g} s is not shorter than stream "
-                f"{seed} ({construction}, {n / CONTROL_HZ:.1f} s); use fewer seconds or more trials"
+                f"{stream} ({construction}, {n / CONTROL_HZ:.1f} s); use fewer seconds or a "
+                "longer stream"
             )
 
 
 def _build_streams(
-    config: ExperimentConfig, directory: Path, jobs: int
+    config: ExperimentConfig, directory: Path, jobs: int, records: list[dict[str, str]]
 ) -> dict[tuple[str, int], Path]:
-    """The stream file of every (construction, seed) of the config, simulated once, cached."""
+    """The stream file of every (construction, seed) of the config, simulated once, cached.
+
+    For ``[streams] files``: each file (imported if it is a CSV log), keyed by its index.
+    """
+    if config.streams.files:
+        resolved = resolve_streams(config, directory, records, jobs)
+        return {("sessions", index): Path(path) for index, path in resolved.items()}
     seeds = list(config.streams.seeds)
     streams = {}
     for construction in as_tuple(config.streams.construction):
@@ -205,7 +221,12 @@ def _run_dask(
         ) from None
     with Client(scheduler) as client:
         needed = sorted({spec.stream_key for spec in pending})
-        data = {key: client.scatter(read_stream(streams[key]), broadcast=True) for key in needed}
+        signals = sorted({s for spec in pending if hasattr(spec, "signals") for s in spec.signals})
+        signals = sorted({*signals, *(spec.gvf.cumulant for spec in pending)})
+        data = {
+            key: client.scatter(read_stream(streams[key], signals), broadcast=True)
+            for key in needed
+        }
         # Unique keys: another sweep on the same cluster may have runs with the same ids.
         session = uuid.uuid4().hex[:12]
         futures = [
@@ -279,7 +300,8 @@ def run_experiment(
         backend: ``"local"`` or ``"dask"``.
         scheduler: Address of a running Dask scheduler (``tcp://HOST:PORT``), for ``"dask"``.
         progress: Show a progress bar with ETA on stderr.
-        streams_dir: Where simulated streams are cached (default ``out/streams``).
+        streams_dir: Where simulated (and imported) streams are cached (default
+            ``out/streams``); a file there that the simulator did not write is never replaced.
         memory_gib: Most memory one run may need (default: half the machine's RAM); runs
             estimated above it are refused before anything runs.
 
@@ -323,13 +345,12 @@ def _sweep(
     progress: bool,
     streams_dir: str | Path | None,
 ) -> pd.DataFrame:
-    seeds = list(config.streams.seeds)
+    records = file_records(config)
     if progress:
-        print(
-            f"streams: {len(seeds)} x {config.streams.trials} trials (simulated once, cached)",
-            file=sys.stderr,
-        )
-    streams = _build_streams(config, Path(streams_dir or out / "streams"), jobs)
+        seeds, files = config.streams.seeds, config.streams.files
+        what = f"{len(seeds)} x {config.streams.trials} trials (simulated once, cached)"
+        print(f"streams: {f'{len(files)} file(s)' if files else what}", file=sys.stderr)
+    streams = _build_streams(config, Path(streams_dir or out / "streams"), jobs, records)
     _check_streams(config, streams)
     hashes = {key: _stream_hash(path) for key, path in streams.items()}
 
@@ -352,6 +373,8 @@ def _sweep(
     def on_done(result: dict[str, Any]) -> None:
         if result["row"].get("degenerate"):
             warnings.warn(f"{result['row']['run_id']}: {result['row']['degenerate']}", stacklevel=2)
+        if records:
+            result["row"]["stream_sha256"] = records[result["row"]["stream"]]["sha256"]
         _save_run(out, result, hashes)
         bar.update()
 

@@ -68,11 +68,11 @@ TIMING_COLUMNS: tuple[str, ...] = (
 _read_stream_once = functools.lru_cache(maxsize=8)(read_stream)
 
 
-def _load_stream(stream: pd.DataFrame | str | Path) -> pd.DataFrame:
-    """The stream itself, or the validated file, read once per process."""
+def _load_stream(stream: pd.DataFrame | str | Path, signals: tuple[str, ...]) -> pd.DataFrame:
+    """The stream itself, or the ``signals`` of the validated file, read once per process."""
     if isinstance(stream, pd.DataFrame):
         return stream
-    return _read_stream_once(str(Path(stream).resolve()))
+    return _read_stream_once(str(Path(stream).resolve()), signals)
 
 
 def _make_learner(spec: RunSpec, n_features: int) -> TrueOnlineTD:
@@ -214,8 +214,9 @@ def run_task(spec: RunSpec | BaselineSpec, stream: pd.DataFrame | str | Path) ->
 
     Args:
         spec: What to run.
-        stream: The stream (a DataFrame in the stream schema, or a Parquet path; a path is
-            read and validated once per process).
+        stream: The stream (a DataFrame in the stream schema, or a Parquet path; of a path,
+            only the observed signals and the cumulant are read and validated, once per
+            process).
 
     Returns:
         ``{"row": dict, "trace": DataFrame, "log": DataFrame | None}``: the results row
@@ -223,7 +224,8 @@ def run_task(spec: RunSpec | BaselineSpec, stream: pd.DataFrame | str | Path) ->
         stream, and the whole per-step log if ``log_predictions`` is set.
     """
     wall = time.perf_counter()
-    df = _load_stream(stream)
+    observed = spec.signals if isinstance(spec, RunSpec) else ()
+    df = _load_stream(stream, tuple(dict.fromkeys((*observed, spec.gvf.cumulant))))
     if isinstance(spec, BaselineSpec):
         return _run_baseline(spec, df, wall)
     x = np.ascontiguousarray(df[list(spec.signals)].to_numpy(np.float64))
