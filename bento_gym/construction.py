@@ -61,13 +61,14 @@ def reshuffle(session: pd.DataFrame, seed: int) -> pd.DataFrame:
     return out
 
 
-def reshuffled_path(session_path: str | os.PathLike[str], seed: int) -> Path:
+def reshuffled_path(
+    out_dir: str | os.PathLike[str], session_path: str | os.PathLike[str], seed: int
+) -> Path:
     """Where :func:`build_streams` writes the reshuffle of ``session_path`` drawn from ``seed``.
 
-    The file lies beside the session's: ``<session file name>_reshuffle{seed}.parquet``.
+    ``out_dir/<session file name>_reshuffle{seed}.parquet``.
     """
-    path = Path(session_path)
-    return path.with_name(f"{path.stem}_reshuffle{seed}.parquet")
+    return Path(out_dir) / f"{Path(session_path).stem}_reshuffle{seed}.parquet"
 
 
 def _cached(path: Path, session: int) -> bool:
@@ -94,6 +95,7 @@ def build_streams(
     jobs: int | None = None,
     operator: str = "scripted",
     mode: str | None = None,
+    sessions: dict[int, Path] | None = None,
 ) -> list[Path]:
     """The stream files of ``seeds`` built by ``construction``, simulated or reused.
 
@@ -106,6 +108,7 @@ def build_streams(
         jobs: Worker processes for simulating.
         operator: Who does the trials (see :func:`bento_gym.recording.simulate_streams`).
         mode: The human operator's control mode.
+        sessions: Session files to use instead of simulating (by seed), e.g. a dataset's.
 
     Returns:
         The files' paths, in the order of ``seeds``.
@@ -116,16 +119,22 @@ def build_streams(
     seeds = [int(s) for s in seeds]
     simulate = {"jobs": jobs, "operator": operator, "mode": mode}
     if construction == "sessions":
+        if sessions is not None:
+            return [sessions[seed] for seed in seeds]
         return simulate_streams(seeds, trials, out_dir, **simulate)
     if construction != "reshuffle":
         raise ValueError(
             f"construction: expected one of {', '.join(CONSTRUCTIONS)}, got {construction!r}"
         )
-    source = stream_path(out_dir, session, trials, operator, mode)
-    paths = [reshuffled_path(source, seed) for seed in seeds]
+    if sessions is not None:
+        source = sessions[session]
+    else:
+        source = stream_path(out_dir, session, trials, operator, mode)
+    paths = [reshuffled_path(out_dir, source, seed) for seed in seeds]
     todo = [(s, p) for s, p in zip(seeds, paths, strict=True) if not _cached(p, session)]
     if todo:
-        simulate_streams([session], trials, out_dir, **simulate)
+        if sessions is None:
+            simulate_streams([session], trials, out_dir, **simulate)
         base = read_stream(source)
         for seed, path in todo:
             write_stream(reshuffle(base, seed), path)

@@ -133,6 +133,9 @@ class StreamsConfig:
     """The human operator's control mode, ``"sequential"`` or ``"joystick"`` (else unused)."""
     files: tuple[str, ...] = field(default=(), metadata=spec(list_of(text, "file paths")))
     """Recorded streams instead of seeds, one stream each (absolute once loaded)."""
+    dataset: str = field(default="", metadata=spec(text))
+    """A shipped dataset (:mod:`bento_gym.dataset`, e.g. ``"paper_icorr2017"``) whose sessions
+    replace simulation: the same streams, bit for bit, on every machine."""
     csv: ImportOptions = field(default=ImportOptions(), metadata=spec(_csv_options))
     """How CSV files of ``files`` are imported (``[streams.csv]``)."""
 
@@ -208,6 +211,22 @@ def _is_temperature(name: str) -> bool:
     return name.endswith("_temperature")
 
 
+def _step_sizes(v: Any) -> tuple[tuple[float, bool], ...]:
+    if not isinstance(v, list) or not v or not all(isinstance(x, dict) for x in v):
+        raise Bad(f"expected a non-empty list of {{ alpha = ..., per_active = ... }}, got {v!r}")
+    out = []
+    for item in v:
+        unknown = [k for k in item if k not in ("alpha", "per_active")]
+        if unknown or "alpha" not in item:
+            raise Bad(f"each step size needs alpha (and may have per_active), got {item!r}")
+        out.append(
+            (real(0.0, 1.0, lo_open=True)(item["alpha"]), boolean(item.get("per_active", False)))
+        )
+    if len(set(out)) != len(out):
+        raise Bad(f"expected distinct step sizes, got {v!r}")
+    return tuple(out)
+
+
 @dataclass(frozen=True)
 class GVFConfig:
     """The GVF question and its true online TD(lambda) learner (``[gvf]``).
@@ -231,18 +250,21 @@ class GVFConfig:
         default=False, metadata=spec(one_or_list(boolean, "booleans"))
     )
     """Divide ``alpha`` by the number of active features."""
+    step_sizes: tuple[tuple[float, bool], ...] = field(default=(), metadata=spec(_step_sizes))
+    """Step sizes swept as given, instead of the product of ``alpha`` x ``alpha_per_active``:
+    a list of ``{ alpha = ..., per_active = true|false }`` tables."""
 
     def variants(self) -> list[tuple[str, GVFConfig]]:
         """One ``(tag, gvf)`` per swept step size; the tag is ``""`` when nothing is swept."""
         alphas, per_active = as_tuple(self.alpha), as_tuple(self.alpha_per_active)
-        swept = len(alphas) * len(per_active) > 1
+        pairs = list(self.step_sizes) or [(a, p) for p in per_active for a in alphas]
+        swept = len(pairs) > 1
         return [
             (
                 f"alpha{a!r}{'pa' if p else ''}" if swept else "",
-                dataclasses.replace(self, alpha=a, alpha_per_active=p),
+                dataclasses.replace(self, alpha=a, alpha_per_active=p, step_sizes=()),
             )
-            for p in per_active
-            for a in alphas
+            for a, p in pairs
         ]
 
 
@@ -363,13 +385,38 @@ def _check_consistency(source: str, tables: Mapping[str, Any]) -> None:
                 raise ValueError(f"{source}: [{entry.table}].{exc}") from None
 
 
+def _check_dataset(source: str, streams: StreamsConfig) -> None:
+    """The dataset must hold the config's sessions: its seeds, trial count and operator."""
+    from bento_gym.dataset import load_dataset
+
+    try:
+        dataset = load_dataset(streams.dataset)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{source}: [streams].dataset: {exc}") from None
+    have = {s.seed: s.trials for s in dataset.streams}
+    needed = set(streams.seeds)
+    if "reshuffle" in as_tuple(streams.construction):
+        needed.add(streams.session)
+    missing = sorted(s for s in needed if have.get(s) != streams.trials)
+    if missing or streams.operator != "scripted":
+        raise ValueError(
+            f"{source}: [streams].dataset: {streams.dataset!r} holds scripted sessions of seeds "
+            f"{sorted(have)} with {sorted(set(have.values()))} trials; seeds {missing} with "
+            f"{streams.trials} trials ({streams.operator}) are not in it"
+        )
+
+
 def _resolve_streams(
     source: str, table: Mapping[str, Any], streams: StreamsConfig, base: Path
 ) -> StreamsConfig:
+    if streams.dataset:
+        _check_dataset(source, streams)
     if not streams.files:
         if "csv" in table:
             raise ValueError(f"{source}: [streams].csv: only with files")
         return streams
+    if streams.dataset:
+        raise ValueError(f"{source}: [streams].dataset: give a dataset or files, not both")
     for key in ("seeds", "trials"):
         if key in table:
             raise ValueError(

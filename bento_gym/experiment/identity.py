@@ -25,7 +25,7 @@ from bento_gym.experiment.grid import Spec
 from bento_gym.experiment.sources import file_records
 from bento_gym.files import atomic_path
 
-__all__ = ["check_experiment", "fingerprint", "package_version", "row_is_done"]
+__all__ = ["check_experiment", "dataset_record", "fingerprint", "package_version", "row_is_done"]
 
 
 def package_version() -> str:
@@ -47,6 +47,7 @@ def _settings(config: ExperimentConfig) -> dict[str, Any]:
     }
     if streams.files:  # recorded streams: their names and SHA-256, so a changed file is seen
         record["files"] = file_records(config)
+    record |= dataset_record(config)
     return json.loads(json.dumps(record))  # tuples as lists, as read back
 
 
@@ -63,6 +64,23 @@ def _read_json_object(path: Path) -> dict[str, Any]:
             "delete it or use another --out"
         )
     return data
+
+
+def dataset_record(config: ExperimentConfig) -> dict[str, str]:
+    """``dataset``, ``dataset_version`` and ``dataset_checksum`` of a config's shipped dataset.
+
+    Empty for a config without one. Recorded in ``experiment.json`` and in every results row.
+    """
+    if not config.streams.dataset:
+        return {}
+    from bento_gym.dataset import load_dataset
+
+    dataset = load_dataset(config.streams.dataset)
+    return {
+        "dataset": dataset.name,
+        "dataset_version": dataset.version,
+        "dataset_checksum": dataset.checksum,
+    }
 
 
 def check_experiment(out: Path, config: ExperimentConfig) -> None:

@@ -48,12 +48,18 @@ from tqdm import tqdm
 from bento_gym.arm import CONTROL_HZ
 from bento_gym.checksums import file_sha256
 from bento_gym.construction import build_streams
+from bento_gym.dataset import load_dataset
 from bento_gym.experiment.budget import check_memory
 from bento_gym.experiment.checks import as_tuple
 from bento_gym.experiment.coders import param_columns
 from bento_gym.experiment.config import ExperimentConfig
 from bento_gym.experiment.grid import Spec, expand, grid_size
-from bento_gym.experiment.identity import check_experiment, fingerprint, row_is_done
+from bento_gym.experiment.identity import (
+    check_experiment,
+    dataset_record,
+    fingerprint,
+    row_is_done,
+)
 from bento_gym.experiment.sources import file_records, resolve_streams
 from bento_gym.experiment.tasks import run_task
 from bento_gym.files import clean_stale_temps, exclusive_dir, write_parquet_atomic
@@ -154,6 +160,9 @@ def _build_streams(
         resolved = resolve_streams(config, directory, records, jobs)
         return {("sessions", index): Path(path) for index, path in resolved.items()}
     seeds = list(config.streams.seeds)
+    sessions = None
+    if config.streams.dataset:
+        sessions = {s.seed: s.path for s in load_dataset(config.streams.dataset).streams}
     streams = {}
     for construction in as_tuple(config.streams.construction):
         paths = build_streams(
@@ -165,6 +174,7 @@ def _build_streams(
             jobs=jobs,
             operator=config.streams.operator,
             mode=config.streams.mode if config.streams.operator == "human" else None,
+            sessions=sessions,
         )
         streams |= {(construction, seed): Path(p) for seed, p in zip(seeds, paths, strict=True)}
     return streams
@@ -346,6 +356,7 @@ def _sweep(
     streams_dir: str | Path | None,
 ) -> pd.DataFrame:
     records = file_records(config)
+    dataset = dataset_record(config)
     if progress:
         seeds, files = config.streams.seeds, config.streams.files
         what = f"{len(seeds)} x {config.streams.trials} trials (simulated once, cached)"
@@ -375,6 +386,7 @@ def _sweep(
             warnings.warn(f"{result['row']['run_id']}: {result['row']['degenerate']}", stacklevel=2)
         if records:
             result["row"]["stream_sha256"] = records[result["row"]["stream"]]["sha256"]
+        result["row"] |= dataset
         _save_run(out, result, hashes)
         bar.update()
 

@@ -48,7 +48,9 @@ def tiny(config):
         tables[name] = dataclasses.replace(block, **lists)
     return dataclasses.replace(
         config,
-        streams=dataclasses.replace(config.streams, seeds=config.streams.seeds[:1], trials=7),
+        streams=dataclasses.replace(
+            config.streams, seeds=config.streams.seeds[:1], trials=7, dataset=""
+        ),
         run=dataclasses.replace(config.run, timing_steps=50, timing_warmup=5, trace_seconds=5.0),
         tables=tables,
     )
