@@ -14,7 +14,7 @@ from __future__ import annotations
 import os
 from collections.abc import Iterable
 
-from bento_gym.experiment.grid import RunSpec
+from bento_gym.experiment.grid import RunSpec, Spec
 
 __all__ = [
     "LEARNER_BYTES_PER_FEATURE",
@@ -60,7 +60,7 @@ def default_limit() -> float:
     return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") / 2 / _GIB
 
 
-def check_memory(specs: Iterable[RunSpec], memory_gib: float | None = None) -> int:
+def check_memory(specs: Iterable[Spec], memory_gib: float | None = None) -> int:
     """Refuse a grid with a run estimated to need more than ``memory_gib``.
 
     Args:
@@ -84,6 +84,8 @@ def check_memory(specs: Iterable[RunSpec], memory_gib: float | None = None) -> i
     largest = 0
     seen: set[tuple[object, ...]] = set()
     for spec in specs:
+        if not isinstance(spec, RunSpec):  # a baseline holds at most one weight
+            continue
         key = (spec.representation, spec.params, spec.sensors, spec.trials)
         if key in seen:
             continue
