@@ -132,8 +132,8 @@ def mean_active(entry: Representation, indices: Any) -> float:
 
 def features_touched(entry: Representation, indices: Any) -> int:
     """Distinct features active at least once in a ``features_batch`` result."""
-    flat = indices[0] if entry.output == "ragged" else indices
-    return int(np.unique(flat).size)
+    flat = np.ravel(indices[0] if entry.output == "ragged" else indices)
+    return int(np.count_nonzero(np.bincount(flat))) if flat.size else 0
 
 
 def degenerate(entry: Representation, coder: Any, x: np.ndarray, active: float) -> str:
