@@ -370,7 +370,7 @@ def _check_subsets(source: str, sensors: SensorsConfig) -> None:
                 f"; allowed: {', '.join(known)} (add your own in [sensors.custom])"
             )
         no_temperatures = False in as_tuple(sensors.temperatures)
-        if no_temperatures and not sensors.signals(name, temperatures=False):
+        if no_temperatures and not sensors.subset_signals(name, temperatures=False):
             raise ValueError(
                 f"{source}: [sensors].temperatures: false leaves subset {name!r} without signals"
             )

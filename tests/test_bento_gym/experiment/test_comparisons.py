@@ -10,7 +10,7 @@ from references.td import realised_return as reference_return
 from references.td import true_online_td
 
 from bento_gym.construction import reshuffle
-from bento_gym.experiment import parse_config, run_experiment
+from bento_gym.experiment import expand, parse_config, run_experiment
 from bento_gym.experiment.baselines import BASELINES, BaselineInput, evaluation_start
 from bento_gym.experiment.stats import loso, select, stream_table, t_interval, verdict
 from bento_gym.experiment.tasks import calibration_bounds
@@ -184,3 +184,32 @@ def test_a_calibration_window_longer_than_the_stream_is_refused_before_running(t
     with pytest.raises(ValueError, match=r"\[sensors\].calibration_seconds: 10000 s"):
         run_experiment(config, tmp_path / "out", jobs=1, progress=False)
     assert not (tmp_path / "out" / "runs").exists()
+
+
+def test_step_sizes_are_swept_as_given_and_named_in_the_run_ids():
+    config = parse_config(
+        {
+            "streams": {"seeds": [0]},
+            "sensors": {"subsets": ["2d"]},
+            "gvf": {"step_sizes": [{"alpha": 0.001}, {"alpha": 0.1, "per_active": True}]},
+            "tile_coding": {"tiles": [2], "tilings": [2], "memory": [64]},
+        }
+    )
+    specs = expand(config)
+    assert [(s.gvf.alpha, s.gvf.alpha_per_active) for s in specs] == [(0.001, False), (0.1, True)]
+    assert [s.run_id.split("__")[-2] for s in specs] == ["alpha0.001", "alpha0.1pa"]
+    with pytest.raises(ValueError, match=r"\[gvf\].step_sizes: each step size needs alpha"):
+        parse_config({"streams": {}, "gvf": {"step_sizes": [{"per_active": True}]}})
+
+
+def test_a_dataset_must_hold_the_configs_sessions():
+    base = {"tile_coding": {"tiles": [2], "tilings": [2], "memory": [64]}}
+    ok = parse_config({"streams": {"dataset": "paper_icorr2017", "seeds": [0, 4]}, **base})
+    assert ok.streams.dataset == "paper_icorr2017"
+    for streams in (
+        {"dataset": "paper_icorr2017", "seeds": [7]},
+        {"dataset": "paper_icorr2017", "trials": 10},
+        {"dataset": "nope"},
+    ):
+        with pytest.raises(ValueError, match=r"\[streams\].dataset: "):
+            parse_config({"streams": streams, **base})
