@@ -20,6 +20,7 @@ nav:
       - Experiment configs: guide/configs.md
       - Replaying your own log: guide/own-log.md
       - Rendering and headless machines: guide/rendering.md
+      - Examples: examples.md
   - Environments:
       - BentoArm/Sorting-v0: envs/sorting.md
       - BentoArm/Replay-v0: envs/replay.md

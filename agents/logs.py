@@ -95,7 +95,7 @@ def plot_predictions(log: pd.DataFrame, ax: Any = None, seconds: float | None = 
     if ax is None:
         import matplotlib.pyplot as plt
 
-        _, ax = plt.subplots(figsize=(8, 3))
+        _, ax = plt.subplots(figsize=(8, 3), layout="constrained")  # keeps the labels inside
     shown = log[np.isfinite(log["realised_return"].to_numpy(np.float64))]
     if shown.empty:
         shown = log
