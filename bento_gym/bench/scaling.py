@@ -94,7 +94,7 @@ def plot(result: dict, path: str | Path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     frame = pd.DataFrame(result["points"])
     frame["median_ms"] = frame["median_us"] / 1e3
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6), sharey=True)
     for ax, sweep, x, title in (
         (axes[0], "n_features", "n_features", f"{result['sweep_dims']}-D, against K"),
         (axes[1], "dims", "dims", f"K = {result['sweep_k']}, against dimensions"),
@@ -124,9 +124,9 @@ def plot(result: dict, path: str | Path) -> Path:
             ax.set_xticks(ticks, [str(t) for t in ticks], minor=False)
             ax.set_xticks([], minor=True)
             ax.set_xlabel("input dimensions")
-        ax.legend(fontsize=8)
+        ax.legend(fontsize="medium")
     fig.suptitle("bento-gym bench: encode + true online TD(lambda) step, one core")
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
+    fig.savefig(path, dpi=150)  # 1650 x 690 pixels: legible when shown at half size
     plt.close(fig)
     return path

@@ -18,6 +18,20 @@ def configure(parser: argparse.ArgumentParser) -> None:
         help="Fig. 4's x axis: the number of features (default) or the distinct features "
         "touched in the stream",
     )
+    parser.add_argument(
+        "--mae",
+        choices=("raw", "normalised"),
+        default="raw",
+        help="Fig. 4's error: MAE in the return's units (default) or divided by the range of "
+        "the realised return",
+    )
+    parser.add_argument(
+        "--by",
+        choices=("coder", "dims"),
+        default="coder",
+        help="Fig. 4's layout: one pair of panels with every dimension (default) or one pair "
+        "per dimension",
+    )
 
 
 def main(args: argparse.Namespace) -> int:
@@ -25,6 +39,7 @@ def main(args: argparse.Namespace) -> int:
     from bento_gym.experiment import draw_all
 
     x = {"features": "n_features", "touched": "features_touched"}[args.x]
-    for path in draw_all(args.dir, title=args.title, x=x):
+    metric = {"raw": "mae", "normalised": "mae_normalised"}[args.mae]
+    for path in draw_all(args.dir, title=args.title, x=x, metric=metric, by=args.by):
         print(f"wrote {path}")
     return 0

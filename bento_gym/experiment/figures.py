@@ -4,8 +4,13 @@
   number of features (log x), one line per representation x dims: at each feature count the
   configuration with the lowest mean MAE (for tile coding, the best tiles x tilings for that
   memory size, selected on these same runs; SKC has one configuration per size), its mean
-  and standard error over prototype seeds and streams. Bottom: median time per online step
-  of every run against features (log-log), mean and standard error, with the 100 ms line.
+  and standard error over prototype seeds and streams, each tile-coding point labelled with
+  its winning tiles x tilings; the error in the return's units (rad for an angle) or, with
+  ``metric="mae_normalised"``, divided by the return's range. Bottom: median time per online
+  step of every run against features (log-log, in microseconds, cropped to the data), with
+  the 100 ms budget drawn where it is on the scale and stated as text where it is not. One
+  legend for the figure; ``by="dims"`` draws one pair of panels per dimension. The footer
+  names the commit and CPU of the runs (their provenance columns).
 * ``prediction_trace.png``: predicted and realised return of the cumulant over the end of a
   stream, for the best configuration of each representation at the highest dimension.
 * ``table1.md`` / ``table1.csv``: Table I, the largest number of features whose step fits in
@@ -13,7 +18,8 @@
   line is fitted to median step time against features over the sweep and solved for 100 ms;
   mean and std over the fits. Where the time does not grow with features, or the solution
   would not fit in this machine's memory, the bound is memory (``bound = "memory"``, the
-  number is the memory cap). ``bento-gym bench`` measures it directly, by search.
+  number is the memory cap). ``bento-gym bench`` measures it directly, by search. Both tables'
+  Markdown files open with a caption explaining their columns.
 * ``best.md`` / ``best.csv``: the best configuration (lowest mean MAE) per representation x
   dims. Diverged runs are left out of every figure and table (and counted in ``best``).
 * ``verdicts.md`` / ``verdicts.csv``: the paper's claims as paired differences over streams
@@ -36,6 +42,7 @@ import numpy as np
 import pandas as pd
 import seaborn as sns
 from matplotlib.figure import Figure
+from matplotlib.ticker import FuncFormatter, NullFormatter
 
 from agents import plot_predictions
 from bento_gym.experiment.baselines import BASELINES
@@ -43,8 +50,9 @@ from bento_gym.experiment.coders import REPRESENTATIONS, param_columns
 from bento_gym.experiment.stats import t_interval
 from bento_gym.experiment.verdicts import CONDITION_COLUMNS, verdicts, verdicts_markdown
 from bento_gym.paper import STEP_BUDGET_MS, TABLE1
+from bento_gym.signals import SIGNAL_UNITS
 
-__all__ = ["best_table", "draw_all", "markdown_table", "table1"]
+__all__ = ["BY", "METRICS", "best_table", "draw_all", "markdown_table", "table1"]
 
 _STEP_BUDGET_US = STEP_BUDGET_MS * 1e3
 
@@ -198,45 +206,157 @@ def _baseline_lines(results: pd.DataFrame, ax: object) -> None:
             ax.axhspan(low, high, color=shade, alpha=0.08, linewidth=0)
 
 
-def _fig4(
-    results: pd.DataFrame, table: pd.DataFrame, path: Path, title: str, x: str = "n_features"
-) -> None:
-    ok = _ok(results)
-    fig = Figure(figsize=(8, 9), layout="constrained")
-    top, bottom = fig.subplots(2, 1, sharex=True)
-    style = {"hue": "coder", "style": "dims", "markers": True, "dashes": False}
-    best = _per_stream(_best_per_size(ok), ["coder", "dims", "n_features"], ["mae", x])
-    sns.lineplot(data=best, x=x, y="mae", errorbar=_stream_interval, ax=top, **style)
-    configs = ["coder", "dims", "n_features", *_coder_columns()]
-    steps = _per_stream(ok, configs, ["step_ms", x])
-    sns.lineplot(data=steps, x=x, y="step_ms", errorbar=_stream_interval, ax=bottom, **style)
-    _baseline_lines(results, top)
-    top.set_xscale("log")
-    top.set_ylabel(f"MAE, last 10% (return of {ok['cumulant'].iloc[0]})")
-    top.set_title(f"{title}: prediction error and time per step")
-    bottom.set_yscale("log")
-    bottom.axhline(STEP_BUDGET_MS, color="tab:blue", linestyle="--", label=f"{STEP_BUDGET_MS:g} ms")
-    bottom.set_ylabel("median time per step (ms)")
-    bottom.set_xlabel(_X_LABELS[x])
-    bottom.text(
-        0.02,
-        0.97,
-        _table1_note(table),
-        transform=bottom.transAxes,
-        va="top",
-        fontsize="small",
-        bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "0.8"},
-    )
-    bottom.legend(fontsize="small", loc="center right")
-    top.legend(fontsize="small")
-    fig.savefig(path, dpi=110)
-
-
 _X_LABELS = {
     "n_features": "number of features",
     "features_touched": "features touched (distinct features ever active in the stream)",
 }
 """Fig. 4's x axes: ``bento-gym plot --x features|touched``."""
+
+METRICS: tuple[str, ...] = ("mae", "mae_normalised")
+"""Fig. 4's error axis: ``bento-gym plot --mae raw|normalised``."""
+
+BY: tuple[str, ...] = ("coder", "dims")
+"""Fig. 4's layout: one panel pair (``"coder"``) or one per dimension (``"dims"``)."""
+
+
+def _mae_label(ok: pd.DataFrame, metric: str) -> str:
+    """The error axis' label with its unit: the return of a signal in rad is in rad."""
+    if metric == "mae_normalised":
+        return "MAE, last 10% / range of the realised return"
+    cumulant = ok["cumulant"].iloc[0]
+    unit = SIGNAL_UNITS.get(cumulant, "units of the return")
+    return f"MAE, last 10% ({unit}; return of {cumulant})"
+
+
+def _annotate_tc(ax: object, best: pd.DataFrame, metric: str) -> None:
+    """Write the winning tiles x tilings beside each tile-coding point."""
+    tc = best[best["representation"] == "tc"]
+    if tc.empty:
+        return
+    points = tc.groupby(["dims", "n_features"], as_index=False).agg(
+        y=(metric, "mean"), tiles=("tiles", "first"), tilings=("tilings", "first")
+    )
+    rank = {d: k for k, d in enumerate(sorted(points["dims"].unique()))}
+    for row in points.itertuples(index=False):
+        ax.annotate(
+            f"{int(row.tiles)}x{int(row.tilings)}",
+            (row.n_features, row.y),
+            xytext=(3, 4 + 7 * rank[row.dims]),  # one above the other where dims overlap
+            textcoords="offset points",
+            fontsize=6,
+            color="0.3",
+        )
+
+
+def _time_axis(ax: object, steps: pd.Series) -> None:
+    """Crop the log time axis to the data; mark the budget as a line, or as text off-scale."""
+    low, high = float(steps.min()), float(steps.max())
+    ax.set_ylim(low / 1.6, high * 1.6)
+    plain = FuncFormatter(lambda value, _: f"{value:g}")
+    ax.yaxis.set_major_formatter(plain)
+    ax.yaxis.set_minor_formatter(plain if high / low < 20 else NullFormatter())
+    if _STEP_BUDGET_US <= high * 1.6:
+        ax.axhline(_STEP_BUDGET_US, color="tab:blue", linestyle="--")
+        return
+    ax.text(
+        0.98,
+        0.03,
+        f"{STEP_BUDGET_MS:g} ms budget = {_STEP_BUDGET_US:.0e} us: off the scale, "
+        f"{_STEP_BUDGET_US / high:,.0f}x the slowest step",
+        transform=ax.transAxes,
+        ha="right",
+        va="bottom",
+        fontsize="small",
+        color="tab:blue",
+    )
+
+
+def _panel(
+    results: pd.DataFrame, ok: pd.DataFrame, top: object, bottom: object, x: str, metric: str
+) -> None:
+    """One Fig. 4 panel pair: best error per size above, step time in us below."""
+    several = ok["dims"].nunique() > 1
+    style = {"hue": "coder", "style": "dims" if several else "coder", "markers": True}
+    style["dashes"] = False
+    chosen = _best_per_size(ok)
+    best = _per_stream(chosen, ["coder", "dims", "n_features"], [metric, x])
+    sns.lineplot(data=best, x=x, y=metric, errorbar=_stream_interval, ax=top, **style)
+    if x == "n_features":
+        _annotate_tc(top, chosen, metric)
+    configs = ["coder", "dims", "n_features", *_coder_columns()]
+    steps = _per_stream(ok, configs, ["step_median_us", x])
+    sns.lineplot(data=steps, x=x, y="step_median_us", errorbar=_stream_interval, ax=bottom, **style)
+    if metric == "mae":
+        _baseline_lines(results[results["dims"].isin(ok["dims"].unique())], top)
+    top.set_xscale("log")
+    bottom.set_yscale("log")
+    _time_axis(bottom, ok["step_median_us"])
+    bottom.set_xlabel(_X_LABELS[x])
+
+
+def _shared_legend(fig: Figure, axes: list) -> None:
+    """One legend for the figure: every distinct entry of its axes, then the axes' removed."""
+    entries: dict[str, object] = {}
+    for ax in axes:
+        handles, labels = ax.get_legend_handles_labels()
+        for handle, label in zip(handles, labels, strict=True):
+            entries.setdefault(label, handle)
+        if ax.get_legend() is not None:
+            ax.get_legend().remove()
+    fig.legend(entries.values(), entries.keys(), loc="outside right upper", fontsize="small")
+
+
+def _fig4(
+    results: pd.DataFrame,
+    table: pd.DataFrame,
+    path: Path,
+    title: str,
+    x: str = "n_features",
+    metric: str = "mae",
+    by: str = "coder",
+) -> None:
+    ok = _ok(results)
+    dims = sorted(ok["dims"].unique()) if by == "dims" else [None]
+    fig = Figure(figsize=(4.2 * len(dims) + 2.5, 8.5), layout="constrained")
+    axes = fig.subplots(2, len(dims), sharex=True, sharey="row", squeeze=False)
+    for column, d in enumerate(dims):
+        top, bottom = axes[0, column], axes[1, column]
+        part = ok if d is None else ok[ok["dims"] == d]
+        _panel(results, part, top, bottom, x, metric)
+        if d is not None:
+            top.set_title(f"{d}-D")
+        rows = table if d is None else table[table["dims"] == d]
+        bottom.text(
+            0.02,
+            0.97,
+            _table1_note(rows),
+            transform=bottom.transAxes,
+            va="top",
+            fontsize="x-small",
+            bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "0.8"},
+        )
+    axes[0, 0].set_ylabel(_mae_label(ok, metric))
+    axes[1, 0].set_ylabel("median time per online step (us)")
+    for ax in axes[:, 1:].ravel():
+        ax.set_ylabel("")
+    _shared_legend(fig, list(axes.ravel()))
+    fig.suptitle(f"{title}: prediction error and time per step")
+    footer = _footer(results)
+    if footer:
+        fig.supxlabel(footer, fontsize="x-small", color="0.4")
+    fig.savefig(path, dpi=110)
+
+
+def _footer(results: pd.DataFrame) -> str | None:
+    """Which commit and CPU produced the results (from their provenance columns), if known."""
+    parts = []
+    for column, name in (("git_commit", "commit"), ("cpu", "CPU")):
+        if column in results.columns:
+            values = sorted({str(v) for v in results[column].dropna()})
+            if values:
+                short = [v[:12] if column == "git_commit" else v for v in values]
+                parts.append(f"{name} {', '.join(short)}")
+    return "; ".join(parts) or None
 
 
 def _table1_note(table: pd.DataFrame) -> str:
@@ -274,6 +394,9 @@ def _trace_figure(results: pd.DataFrame, out: Path, path: Path) -> None:
             f"{REPRESENTATIONS[rep].label} {dims}D, {int(run['n_features'])} features "
             f"(stream {int(run['stream'])}): MAE {run['mae']:.4f}"
         )
+    footer = _footer(results)
+    if footer:
+        fig.supxlabel(footer, fontsize="x-small", color="0.4")
     fig.savefig(path, dpi=110)
 
 
@@ -291,18 +414,50 @@ def markdown_table(df: pd.DataFrame) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _write_table(df: pd.DataFrame, stem: Path) -> None:
+TABLE1_CAPTION = (
+    "Table I, extrapolated from this sweep: per representation and dimension, the largest "
+    "number of features whose median online step (encode + learn) would fit in 100 ms. "
+    "`max_features_mean` / `_std`: mean and std over the fits; `fits`: how many straight "
+    "lines (step time against features, one per prototype seed and stream) were fitted; "
+    "`largest_run`: the most features actually run (beyond it the number is extrapolated); "
+    "`bound`: `time` where the fitted line reaches 100 ms, `memory` where the step time does "
+    "not grow with features or the solution exceeds this machine's RAM (the number is then "
+    "the memory cap); `paper_mean` / `paper_std`: the paper's Table I; `ratio_to_paper`: ours "
+    "/ the paper's. `bento-gym bench` measures Table I directly, by search."
+)
+"""The caption written above ``table1.md``."""
+
+BEST_CAPTION = (
+    "The configuration with the lowest mean MAE per representation and dimension: `mae` (in "
+    "the units of the return) and `mae_se`, mean and standard error over prototype seeds and "
+    "streams; `mae_normalised`: MAE / range of the realised return; `step_median_us`: median "
+    "online step time; `runs`: runs averaged; `diverged`: diverged runs of that "
+    "representation and dimension (left out of the means)."
+)
+"""The caption written above ``best.md``."""
+
+
+def _write_table(df: pd.DataFrame, stem: Path, caption: str) -> None:
     df.to_csv(stem.with_suffix(".csv"), index=False)
-    stem.with_suffix(".md").write_text(markdown_table(df))
+    stem.with_suffix(".md").write_text(caption + "\n\n" + markdown_table(df))
 
 
-def draw_all(out: str | Path, title: str | None = None, x: str = "n_features") -> list[Path]:
+def draw_all(
+    out: str | Path,
+    title: str | None = None,
+    x: str = "n_features",
+    metric: str = "mae",
+    by: str = "coder",
+) -> list[Path]:
     """Draw every figure and table of a results directory from its ``results.parquet``.
 
     Args:
         out: The results directory.
         title: Figure title (default: the directory's name).
         x: Fig. 4's x axis: ``"n_features"`` or ``"features_touched"``.
+        metric: Fig. 4's error: ``"mae"`` (in the return's units) or ``"mae_normalised"``.
+        by: ``"coder"``: one pair of panels, every dimension in it; ``"dims"``: one pair of
+            panels per dimension.
 
     Returns:
         The files written.
@@ -318,14 +473,18 @@ def draw_all(out: str | Path, title: str | None = None, x: str = "n_features") -
     title = title or out.name
     if x not in _X_LABELS:
         raise ValueError(f"x: expected one of {', '.join(_X_LABELS)}, got {x!r}")
+    if metric not in METRICS:
+        raise ValueError(f"metric: expected one of {', '.join(METRICS)}, got {metric!r}")
+    if by not in BY:
+        raise ValueError(f"by: expected one of {', '.join(BY)}, got {by!r}")
     if x not in results.columns:
         raise ValueError(f"{out}/results.parquet has no {x!r} column (written by older versions)")
     written = [out / "fig4.png", out / "prediction_trace.png", out / "table1", out / "best"]
     table = table1(results)
-    _fig4(results, table, written[0], title, x)
+    _fig4(results, table, written[0], title, x, metric, by)
     _trace_figure(results, out, written[1])
-    _write_table(table, written[2])
-    _write_table(best_table(results), written[3])
+    _write_table(table, written[2], TABLE1_CAPTION)
+    _write_table(best_table(results), written[3], BEST_CAPTION)
     written.append(out / "verdicts")
     claims = verdicts(results)
     claims.to_csv(written[4].with_suffix(".csv"), index=False)

@@ -3,7 +3,10 @@
 Layout of a results directory ``DIR``:
 
 * ``DIR/experiment.json``: the fields that change a run's numbers but not its id (trials,
-  the GVF, the run options); resuming with different ones is refused.
+  the GVF, the run options); resuming with different ones is refused. Its ``provenance``
+  object (not compared on a resume) records the last invocation: versions, commit, model,
+  machine, the full resolved config, start and end times
+  (:func:`~bento_gym.provenance.experiment_provenance`).
 * ``DIR/streams/``: the simulated streams, one Parquet file per seed (cached).
 * ``DIR/runs/<run_id>.parquet``: one results row per finished run, written atomically
   (temporary file, then :func:`os.replace`) the moment the run finishes; its prediction trace
@@ -46,6 +49,7 @@ from bento_gym.experiment.config import ExperimentConfig
 from bento_gym.experiment.grid import RunSpec, expand
 from bento_gym.experiment.tasks import run_task
 from bento_gym.files import atomic_path, write_parquet_atomic
+from bento_gym.provenance import experiment_provenance, utc_now
 from bento_gym.streams import read_stream
 
 __all__ = ["BACKENDS", "read_results", "run_experiment"]
@@ -93,6 +97,16 @@ def _check_fingerprint(out: Path, config: ExperimentConfig) -> None:
         return
     with atomic_path(path) as tmp:
         tmp.write_text(json.dumps(fingerprint, indent=2) + "\n")
+
+
+def _write_provenance(out: Path, config: ExperimentConfig, **session: Any) -> None:
+    """Set ``experiment.json``'s ``provenance`` (``session``: its times and resume count)."""
+    path = out / "experiment.json"
+    data = json.loads(path.read_text())
+    resolved = json.loads(json.dumps(asdict(config), default=str))
+    data["provenance"] = experiment_provenance(resolved, **session)
+    with atomic_path(path) as tmp:
+        tmp.write_text(json.dumps(data, indent=2) + "\n")
 
 
 def _check_streams(config: ExperimentConfig, streams: dict[tuple[str, int], Path]) -> None:
@@ -269,6 +283,7 @@ def run_experiment(
     if not isinstance(jobs, int) or isinstance(jobs, bool) or jobs < 1:
         raise ValueError(f"jobs: expected an int >= 1, got {jobs!r}")
     out = Path(out)
+    started = utc_now()
     _check_fingerprint(out, config)
     specs = expand(config)
     seeds = list(config.streams.seeds)
@@ -281,9 +296,13 @@ def run_experiment(
     _check_streams(config, streams)
     pending = [s for s in specs if not (out / "runs" / f"{s.run_id}.parquet").exists()]
     pending.sort(key=lambda s: -s.cost)
+    done = len(specs) - len(pending)
+    if progress and done:
+        print(f"resuming: {done} of {len(specs)} runs already done in {out}", file=sys.stderr)
+    _write_provenance(out, config, started=started, finished=None, runs_already_done=done)
     bar = tqdm(
         total=len(specs),
-        initial=len(specs) - len(pending),
+        initial=done,
         desc=config.experiment.name,
         unit="run",
         disable=not progress,
@@ -300,6 +319,7 @@ def run_experiment(
             _run_dask(pending, streams, scheduler, on_done)
         else:
             _run_local(pending, streams, jobs, on_done)
+    _write_provenance(out, config, started=started, finished=utc_now(), runs_already_done=done)
     results = read_results(out, specs)
     write_parquet_atomic(results, out / "results.parquet")
     return results

@@ -47,6 +47,7 @@ from agents import TrueOnlineTD, mae_last_fraction, prediction_log, realised_ret
 from bento_gym.experiment.baselines import BASELINES, BaselineInput, evaluation_start
 from bento_gym.experiment.coders import features_touched, mean_active
 from bento_gym.experiment.grid import BaselineSpec, RunSpec
+from bento_gym.provenance import row_provenance
 from bento_gym.signals import signal_bounds
 from bento_gym.streams import read_stream
 from bento_gym.timing import summarize_ns
@@ -204,6 +205,7 @@ def _run_baseline(spec: BaselineSpec, df: pd.DataFrame, wall: float) -> dict[str
         "diverged_at": None if finite else int(np.flatnonzero(~np.isfinite(predictions))[0]),
         **dict.fromkeys(TIMING_COLUMNS[:-1], math.nan),
         "wall_s": time.perf_counter() - wall,
+        **row_provenance(),
     }
     return {"row": row, "trace": trace, "log": log if spec.options.log_predictions else None}
 
@@ -247,6 +249,7 @@ def run_task(spec: RunSpec | BaselineSpec, stream: pd.DataFrame | str | Path) ->
         **metrics,
         "diverged": learner.diverged,
         "diverged_at": learner.diverged_at,
+        **row_provenance(),
     }
     row |= timing | {"wall_s": time.perf_counter() - wall}
     return {
