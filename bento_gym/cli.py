@@ -22,6 +22,7 @@ SUBCOMMANDS: dict[str, str] = {
     "simulate": "Simulate the Bento Arm sorting session and write streams as Parquet.",
     "plot": "Redraw the figures and tables of a finished run from DIR/results.parquet.",
     "render": "Render a sorting trial of the simulated arm to a video or GIF.",
+    "warmup": "Compile every kernel the configs use (first run only; cached on disk).",
 }
 
 

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import contextlib
+import functools
 import json
 import os
 import signal
@@ -48,6 +49,7 @@ from bento_gym.experiment.coders import param_columns
 from bento_gym.experiment.config import ExperimentConfig
 from bento_gym.experiment.grid import RunSpec, expand
 from bento_gym.experiment.tasks import run_task
+from bento_gym.experiment.warmup import COMPILING_MESSAGE, first_of_each_kind, kernels_cached
 from bento_gym.files import atomic_path, write_parquet_atomic
 from bento_gym.provenance import experiment_provenance, utc_now
 from bento_gym.streams import read_stream
@@ -300,9 +302,23 @@ def run_experiment(
     if progress and done:
         print(f"resuming: {done} of {len(specs)} runs already done in {out}", file=sys.stderr)
     _write_provenance(out, config, started=started, finished=None, runs_already_done=done)
+
+    def execute(batch: list[RunSpec], on_done: Callable[[dict[str, Any]], None]) -> None:
+        if backend == "dask":
+            _run_dask(batch, streams, scheduler, on_done)
+        else:
+            _run_local(batch, streams, jobs, on_done)
+
+    # On a cold kernel cache, one run of each kind compiles first (in parallel), off the bar.
+    first, pending = first_of_each_kind(pending) if not kernels_cached() else ([], pending)
+    if first:
+        if progress:
+            print(COMPILING_MESSAGE, file=sys.stderr)
+        with _sigterm_as_interrupt():
+            execute(first, functools.partial(_save_run, out))
     bar = tqdm(
         total=len(specs),
-        initial=done,
+        initial=done + len(first),
         desc=config.experiment.name,
         unit="run",
         disable=not progress,
@@ -315,10 +331,7 @@ def run_experiment(
         bar.update()
 
     with bar, _sigterm_as_interrupt():
-        if backend == "dask":
-            _run_dask(pending, streams, scheduler, on_done)
-        else:
-            _run_local(pending, streams, jobs, on_done)
+        execute(pending, on_done)
     _write_provenance(out, config, started=started, finished=utc_now(), runs_already_done=done)
     results = read_results(out, specs)
     write_parquet_atomic(results, out / "results.parquet")
