@@ -25,6 +25,7 @@ SUBCOMMANDS: dict[str, str] = {
     "plot": "Redraw the figures and tables of a finished run from DIR/results.parquet.",
     "render": "Render a sorting trial of the simulated arm to a video or GIF.",
     "import": "Import a real arm's CSV or Parquet log as a stream (names, units, rate).",
+    "warmup": "Compile every kernel the configs use (first run only; cached on disk).",
 }
 
 

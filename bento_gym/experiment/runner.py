@@ -4,7 +4,10 @@ Layout of a results directory ``DIR``:
 
 * ``DIR/experiment.json``: the fields that change a run's numbers but not its id (trials,
   the GVF, the run options) and the model and package versions; resuming with different
-  settings is refused (see :mod:`~bento_gym.experiment.identity`).
+  settings is refused (see :mod:`~bento_gym.experiment.identity`). Its ``provenance`` object
+  (not compared on a resume) records the last invocation: versions, commit, model, machine,
+  the full resolved config, start and end times
+  (:func:`~bento_gym.provenance.experiment_provenance`).
 * ``DIR/.lock``: held (``flock``) by the sweep writing ``DIR``; a second one is refused.
 * ``DIR/streams/``: the simulated streams, one Parquet file per seed (cached), or the CSV logs
   of ``[streams] files`` imported (see :mod:`bento_gym.experiment.sources`); for files,
@@ -32,6 +35,7 @@ the workers once).
 from __future__ import annotations
 
 import contextlib
+import json
 import os
 import signal
 import sys
@@ -39,6 +43,7 @@ import threading
 import uuid
 import warnings
 from collections.abc import Callable, Iterable, Iterator
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
@@ -62,7 +67,9 @@ from bento_gym.experiment.identity import (
 )
 from bento_gym.experiment.sources import file_records, resolve_streams
 from bento_gym.experiment.tasks import run_task
-from bento_gym.files import clean_stale_temps, exclusive_dir, write_parquet_atomic
+from bento_gym.experiment.warmup import COMPILING_MESSAGE, first_of_each_kind, kernels_cached
+from bento_gym.files import atomic_path, clean_stale_temps, exclusive_dir, write_parquet_atomic
+from bento_gym.provenance import experiment_provenance, utc_now
 from bento_gym.streams import read_stream, read_stream_metadata
 from bento_gym.workers import run_pool
 
@@ -114,6 +121,16 @@ def _save_run(out: Path, result: dict[str, Any], hashes: dict[tuple[str, int], s
 def _stream_hash(path: Path) -> str:
     """The content hash a stream file was written with, else the hash of its bytes."""
     return read_stream_metadata(path).get("sha256") or file_sha256(path)
+
+
+def _write_provenance(out: Path, config: ExperimentConfig, **session: Any) -> None:
+    """Set ``experiment.json``'s ``provenance`` (``session``: its times and resume count)."""
+    path = out / "experiment.json"
+    data = json.loads(path.read_text())
+    resolved = json.loads(json.dumps(asdict(config), default=str))
+    data["provenance"] = experiment_provenance(resolved, **session)
+    with atomic_path(path) as tmp:
+        tmp.write_text(json.dumps(data, indent=2) + "\n")
 
 
 def _check_streams(config: ExperimentConfig, streams: dict[tuple[str, int], Path]) -> None:
@@ -355,6 +372,7 @@ def _sweep(
     progress: bool,
     streams_dir: str | Path | None,
 ) -> pd.DataFrame:
+    started = utc_now()
     records = file_records(config)
     dataset = dataset_record(config)
     if progress:
@@ -365,15 +383,42 @@ def _sweep(
     _check_streams(config, streams)
     hashes = {key: _stream_hash(path) for key, path in streams.items()}
 
-    def done(spec: Spec) -> bool:
+    def finished(spec: Spec) -> bool:
         path = out / "runs" / f"{spec.run_id}.parquet"
         return path.exists() and row_is_done(path, fingerprint(spec, hashes[spec.stream_key]))
 
-    pending = [s for s in specs if not done(s)]
+    pending = [s for s in specs if not finished(s)]
     pending.sort(key=lambda s: -s.cost)
+    done = len(specs) - len(pending)
+    if progress and done:
+        print(f"resuming: {done} of {len(specs)} runs already done in {out}", file=sys.stderr)
+    session = {"runs_already_done": done, "dataset_version": dataset.get("dataset_version")}
+    _write_provenance(out, config, started=started, finished=None, **session)
+
+    def save(result: dict[str, Any]) -> None:
+        if result["row"].get("degenerate"):
+            warnings.warn(f"{result['row']['run_id']}: {result['row']['degenerate']}", stacklevel=2)
+        if records:
+            result["row"]["stream_sha256"] = records[result["row"]["stream"]]["sha256"]
+        result["row"] |= dataset
+        _save_run(out, result, hashes)
+
+    def execute(batch: list[Spec], on_done: Callable[[dict[str, Any]], None]) -> None:
+        if backend == "dask":
+            _run_dask(batch, streams, scheduler, on_done)
+        else:
+            _run_local(batch, streams, jobs, on_done)
+
+    # On a cold kernel cache, one run of each kind compiles first (in parallel), off the bar.
+    first, pending = first_of_each_kind(pending) if not kernels_cached() else ([], pending)
+    if first:
+        if progress:
+            print(COMPILING_MESSAGE, file=sys.stderr)
+        with _sigterm_as_interrupt():
+            execute(first, save)
     bar = tqdm(
         total=len(specs),
-        initial=len(specs) - len(pending),
+        initial=done + len(first),
         desc=config.experiment.name,
         unit="run",
         disable=not progress,
@@ -382,19 +427,12 @@ def _sweep(
     )
 
     def on_done(result: dict[str, Any]) -> None:
-        if result["row"].get("degenerate"):
-            warnings.warn(f"{result['row']['run_id']}: {result['row']['degenerate']}", stacklevel=2)
-        if records:
-            result["row"]["stream_sha256"] = records[result["row"]["stream"]]["sha256"]
-        result["row"] |= dataset
-        _save_run(out, result, hashes)
+        save(result)
         bar.update()
 
     with bar, _sigterm_as_interrupt():
-        if backend == "dask":
-            _run_dask(pending, streams, scheduler, on_done)
-        else:
-            _run_local(pending, streams, jobs, on_done)
+        execute(pending, on_done)
+    _write_provenance(out, config, started=started, finished=utc_now(), **session)
     results = read_results(out, specs)
     write_parquet_atomic(results, out / "results.parquet")
     return results

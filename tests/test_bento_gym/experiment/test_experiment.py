@@ -20,7 +20,7 @@ from bento_gym.experiment import (
 )
 from bento_gym.experiment.config import GVFConfig, RunOptions
 from bento_gym.experiment.figures import best_table
-from bento_gym.experiment.grid import RunSpec
+from bento_gym.experiment.grid import BaselineSpec, RunSpec
 from bento_gym.paper import TABLE1
 from bento_gym.recording import simulate_streams
 from bento_gym.signals import signal_bounds
@@ -143,7 +143,13 @@ def test_shipped_config_runs_on_a_tiny_budget(path, streams, tmp_path):
     specs = expand(config)
     assert list(results["run_id"]) == [s.run_id for s in specs]
     assert not results["diverged"].any()
-    assert np.isfinite(results[["mae", "mae_normalised", "step_median_us"]]).all().all()
+    assert np.isfinite(results[["mae", "mae_normalised"]]).all().all()
+    baselines = results[results["baseline"]]
+    assert set(baselines["representation"]) == set(
+        config.baselines.names if config.baselines else []
+    )
+    results = results[~results["baseline"]]
+    assert np.isfinite(results["step_median_us"]).all()
     for col in ("representation", "dims", "n_features", "seed", "stream", "active_features"):
         assert results[col].notna().all(), col
     tc = results[results["representation"] == "tc"]
@@ -152,7 +158,8 @@ def test_shipped_config_runs_on_a_tiny_budget(path, streams, tmp_path):
     skc = results[results["representation"] == "skc"]
     assert (skc["n_features"] == skc["prototypes"]).all()
     assert (skc["active_features"] == np.floor(skc["prototypes"] * skc["eta"])).all()
-    assert (results["dims"] == results["sensors"].map(lambda s: len(SENSOR_SUBSETS[s]))).all()
+    signals = {s.run_id: len(s.signals) for s in specs if not isinstance(s, BaselineSpec)}
+    assert (results["dims"] == results["run_id"].map(signals)).all()
     code = cli.main(["plot", str(tmp_path)])
     assert code == 0
     for name in ("fig4.png", "prediction_trace.png", "table1.md", "table1.csv", "best.md"):
