@@ -13,6 +13,8 @@ every other table and key has a default). Keys marked "may be a list" sweep thei
   ``calibration_margin``.
 * ``[gvf]``: the question and its learner: ``cumulant`` (a signal name), ``gamma``,
   ``lambda``, ``alpha``, ``alpha_per_active`` (the last two may be lists, swept).
+* ``[[gvf]]`` tables and a ``[horde]`` generator instead: many questions, learned as one
+  Horde (:mod:`bento_gym.experiment.gvfs`).
 * ``[baselines]``: ``names`` (``persistence``, ``bias``, ``trial_lookup``), ``bin_seconds``.
 * one table per representation, lists swept as a product, declared with the representation
   in :mod:`bento_gym.experiment.coders`: ``[tile_coding]`` (``tiles``, ``tilings``,
@@ -53,6 +55,7 @@ from bento_gym.experiment.checks import (
     text,
 )
 from bento_gym.experiment.coders import REPRESENTATIONS, tables
+from bento_gym.experiment.gvfs import GVFEntry, HordeConfig, expand_horde
 from bento_gym.human import MODES
 from bento_gym.operator import OPERATORS
 from bento_gym.signals import SENSOR_SUBSETS, SIGNALS, resolve_sensors
@@ -239,6 +242,7 @@ def _sections() -> dict[str, tuple[type, bool]]:
         "streams": (StreamsConfig, True),
         "sensors": (SensorsConfig, False),
         "gvf": (GVFConfig, False),
+        "horde": (HordeConfig, False),
         "baselines": (BaselinesConfig, False),
         **{table: (cls, False) for table, cls in tables().items()},
         "run": (RunOptions, False),
@@ -264,6 +268,8 @@ class ExperimentConfig:
     (see :func:`bento_gym.experiment.coders.tables`)."""
     run: RunOptions = RunOptions()
     """Measurement options."""
+    gvfs: tuple[GVFEntry, ...] = ()
+    """The questions of ``[[gvf]]`` and ``[horde]``, learned as one Horde; empty: ``gvf``."""
 
 
 def _suggest(key: str, allowed: list[str]) -> str:
@@ -271,8 +277,8 @@ def _suggest(key: str, allowed: list[str]) -> str:
     return f" (did you mean {close[0]!r}?)" if close else ""
 
 
-def _build_section(source: str, name: str, cls: type, table: Any) -> Any:
-    where = f"{source}: [{name}]"
+def _build_section(source: str, name: str, cls: type, table: Any, where: str = "") -> Any:
+    where = where or f"{source}: [{name}]"
     if not isinstance(table, dict):
         raise ValueError(f"{where}: expected a table, got {table!r}")
     specs = {f.metadata["toml_key"] or f.name: f for f in fields(cls)}
@@ -340,6 +346,13 @@ def parse_config(data: Mapping[str, Any], source: str = "<config>") -> Experimen
                 f"{source}: [{name}]: unknown table{_suggest(name, allowed)}; "
                 f"allowed: {', '.join(allowed)}"
             )
+    entries = ()
+    if isinstance(data.get("gvf"), list):  # [[gvf]]: an array of tables
+        entries = tuple(
+            _build_section(source, "gvf", GVFEntry, table, f"{source}: [[gvf]] #{i + 1}")
+            for i, table in enumerate(data["gvf"])
+        )
+        data = {name: table for name, table in data.items() if name != "gvf"}
     sections = {}
     for name, (cls, required) in known.items():
         if name in data:
@@ -353,7 +366,14 @@ def parse_config(data: Mapping[str, Any], source: str = "<config>") -> Experimen
             + ", ".join(f"[{n}]" for n in tables())
         )
     _check_consistency(source, present)
-    config = ExperimentConfig(**sections, tables=present)
+    horde = sections.pop("horde", None)
+    operator = sections["streams"].operator
+    gvfs = expand_horde(entries, horde, operator, source)
+    if gvfs and "gvf" in sections:
+        raise ValueError(f"{source}: [gvf]: one question or a Horde ([horde]), not both")
+    if gvfs and "baselines" in sections:
+        raise ValueError(f"{source}: [baselines]: not yet supported with [[gvf]] / [horde]")
+    config = ExperimentConfig(**sections, tables=present, gvfs=gvfs)
     _check_subsets(source, config.sensors)
     return config
 

@@ -7,19 +7,22 @@ adds one :class:`BaselineSpec` per (construction, stream).
 A run id says what the run is and is stable across sessions, so a results directory can be
 resumed: e.g. ``skc__12d__K8000__eta0.025__seed3__stream2`` or
 ``tc__8d__tiles4__tilings16__mem65536__stream0``; a non-default bounds or construction, and a
-swept step size, add a part (``...__calibration__reshuffle__alpha0.3pa__stream0``). The coder's
+swept step size, add a part (``...__calibration__reshuffle__alpha0.3pa__stream0``), and so does
+a Horde (``...__horde125-1a2b3c4d__stream0``: its size and a digest of its GVFs). The coder's
 part of the id, its parameters and its cost come from its entry in
 :data:`bento_gym.experiment.coders.REPRESENTATIONS`.
 """
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass
 from typing import Any
 
 from bento_gym.experiment.checks import as_tuple
 from bento_gym.experiment.coders import REPRESENTATIONS, Representation, param_columns
 from bento_gym.experiment.config import ExperimentConfig, GVFConfig, RunOptions
+from bento_gym.experiment.gvfs import GVFEntry
 from bento_gym.signals import resolve_sensors
 
 __all__ = ["BaselineSpec", "RunSpec", "expand"]
@@ -57,6 +60,8 @@ class RunSpec:
     """``calibration`` bounds: seconds at the stream's start that set them."""
     calibration_margin: float = 0.1
     """``calibration`` bounds: padding on each side, as a fraction of the range."""
+    gvfs: tuple[GVFEntry, ...] = ()
+    """A Horde's questions, learned together instead of ``gvf`` (empty: the one ``gvf``)."""
 
     def __post_init__(self) -> None:
         if not self.signals:
@@ -86,7 +91,11 @@ class RunSpec:
     def run_id(self) -> str:
         """A stable file-name-safe id naming every swept field."""
         parts = [self.representation, self.sensors, self.entry.run_id(self.coder_params)]
-        return "__".join([*parts, *_variant_parts(self), f"stream{self.stream}"])
+        parts += _variant_parts(self)
+        if self.gvfs:
+            digest = hashlib.sha256(repr(self.gvfs).encode()).hexdigest()[:8]
+            parts.append(f"horde{len(self.gvfs)}-{digest}")
+        return "__".join([*parts, f"stream{self.stream}"])
 
     @property
     def cost(self) -> float:
@@ -224,6 +233,7 @@ def expand(config: ExperimentConfig) -> list[RunSpec | BaselineSpec]:
             variant=tag,
             calibration_seconds=sensors.calibration_seconds,
             calibration_margin=sensors.calibration_margin,
+            gvfs=config.gvfs,
         )
         for entry in REPRESENTATIONS.values()
         if entry.table in config.tables

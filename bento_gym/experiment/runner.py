@@ -53,9 +53,9 @@ __all__ = ["BACKENDS", "read_results", "run_experiment"]
 BACKENDS: tuple[str, ...] = ("local", "dask")
 
 
-def _row_frame(row: dict[str, Any]) -> pd.DataFrame:
-    """One results row with fixed dtypes (nullable ints for fields a coder does not have)."""
-    frame = pd.DataFrame([row])
+def _row_frame(rows: list[dict[str, Any]]) -> pd.DataFrame:
+    """A run's results rows with fixed dtypes (nullable ints for fields a coder does not have)."""
+    frame = pd.DataFrame(rows)
     for col, kind in param_columns().items():
         if col != "seed":
             frame[col] = frame[col].astype("Int64" if kind is int else "float64")
@@ -64,11 +64,12 @@ def _row_frame(row: dict[str, Any]) -> pd.DataFrame:
 
 
 def _save_run(out: Path, result: dict[str, Any]) -> None:
-    run_id = result["row"]["run_id"]
+    rows = result["rows"] if "rows" in result else [result["row"]]  # a Horde: one per GVF
+    run_id = rows[0]["run_id"]
     write_parquet_atomic(result["trace"], out / "traces" / f"{run_id}.parquet")
     if result["log"] is not None:
         write_parquet_atomic(result["log"], out / "logs" / f"{run_id}.parquet")
-    write_parquet_atomic(_row_frame(result["row"]), out / "runs" / f"{run_id}.parquet")
+    write_parquet_atomic(_row_frame(rows), out / "runs" / f"{run_id}.parquet")
 
 
 def _check_fingerprint(out: Path, config: ExperimentConfig) -> None:
@@ -106,12 +107,13 @@ def _check_streams(config: ExperimentConfig, streams: dict[tuple[str, int], Path
     from agents import complete_returns
 
     calibrate = "calibration" in as_tuple(config.sensors.bounds)
+    gamma = max([g.gamma for g in config.gvfs] or [config.gvf.gamma])
     for (construction, seed), path in streams.items():
         n = pq.read_metadata(path).num_rows
-        if not complete_returns(config.gvf.gamma, n).any():
+        if not complete_returns(gamma, n).any():
             raise ValueError(
                 f"[streams].trials: {config.streams.trials} trials give {n} steps (stream "
-                f"{seed}), too few for any complete return at gamma {config.gvf.gamma:g}; "
+                f"{seed}), too few for any complete return at gamma {gamma:g}; "
                 "use more trials"
             )
         seconds = config.sensors.calibration_seconds

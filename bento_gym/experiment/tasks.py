@@ -37,6 +37,7 @@ from __future__ import annotations
 import functools
 import math
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -85,25 +86,32 @@ def _make_learner(spec: RunSpec, n_features: int) -> TrueOnlineTD:
 
 
 def _time_online(
-    spec: RunSpec, coder: Coder, x: np.ndarray, cumulants: np.ndarray
+    spec: RunSpec,
+    coder: Coder,
+    x: np.ndarray,
+    learner: Any,
+    inputs: Callable[[int], tuple[Any, ...]],
 ) -> dict[str, float]:
-    """Median and p99 (us) of encode, learn and whole online steps over the first steps."""
+    """Median and p99 (us) of encode, learn and whole online steps over the first steps.
+
+    ``learner`` is fresh; its step ``t`` is ``learner.step(*inputs(t), indices, values)``
+    (``inputs`` is called outside the timed part).
+    """
     opts = spec.options
     n = min(len(x), opts.timing_warmup + opts.timing_steps + 1)
     warmup = min(opts.timing_warmup, max(n - 2, 0))
-    learner = _make_learner(spec, coder.n_features)
     out = coder.out_buffer()
     features = coder.features
-    gamma = spec.gvf.gamma
     clock = time.perf_counter_ns
     encode_ns = np.zeros(n, np.int64)
     learn_ns = np.zeros(n, np.int64)
     learner.start(*features(x[0], out))
     for t in range(1, n):
+        lead = inputs(t)
         t0 = clock()
         indices, values = features(x[t], out)
         t1 = clock()
-        learner.step(cumulants[t], gamma, indices, values)
+        learner.step(*lead, indices, values)
         learn_ns[t] = clock() - t1
         encode_ns[t] = t1 - t0
     keep = slice(1 + warmup, n)
@@ -225,6 +233,10 @@ def run_task(spec: RunSpec | BaselineSpec, stream: pd.DataFrame | str | Path) ->
     df = _load_stream(stream)
     if isinstance(spec, BaselineSpec):
         return _run_baseline(spec, df, wall)
+    if spec.gvfs:
+        from bento_gym.experiment.horde import run_horde  # it builds on this module
+
+        return run_horde(spec, df, wall)
     x = np.ascontiguousarray(df[list(spec.signals)].to_numpy(np.float64))
     cumulants = np.ascontiguousarray(df[spec.gvf.cumulant].to_numpy(np.float64))
     low, high = _bounds(spec, df, x)
@@ -236,7 +248,8 @@ def run_task(spec: RunSpec | BaselineSpec, stream: pd.DataFrame | str | Path) ->
     predictions = learner.run(indices, cumulants, gamma, values=values)
     returns = realised_return(cumulants, gamma)
     metrics, trace, log = _score(spec, df, predictions, cumulants, returns)
-    timing = _time_online(spec, coder, x, cumulants)
+    fresh = _make_learner(spec, coder.n_features)
+    timing = _time_online(spec, coder, x, fresh, lambda t: (cumulants[t], gamma))
 
     row = spec.fields() | {
         "baseline": False,
