@@ -18,6 +18,9 @@
   dims. Diverged runs are left out of every figure and table (and counted in ``best``).
 * ``verdicts.md`` / ``verdicts.csv``: the paper's claims as paired differences over streams
   with 95% t intervals and leave-one-stream-out selection (:mod:`.verdicts`).
+* ``predictions.png``, when the results are a Horde's (one row per run and GVF): several time
+  scales of one signal overlaid (:mod:`.figures_horde`); the figures and tables above then
+  show the Horde's first GVF.
 
 Error bars are over streams, the unit of replication: a configuration's prototype seeds are
 averaged within each stream first, and the band is the 95% t interval of the stream means.
@@ -40,6 +43,7 @@ from matplotlib.figure import Figure
 from agents import plot_predictions
 from bento_gym.experiment.baselines import BASELINES
 from bento_gym.experiment.coders import REPRESENTATIONS, param_columns
+from bento_gym.experiment.figures_horde import draw_predictions, is_horde, one_question
 from bento_gym.experiment.stats import t_interval
 from bento_gym.experiment.verdicts import CONDITION_COLUMNS, verdicts, verdicts_markdown
 from bento_gym.paper import STEP_BUDGET_MS, TABLE1
@@ -269,6 +273,8 @@ def _trace_figure(results: pd.DataFrame, out: Path, path: Path) -> None:
     axes = np.atleast_1d(fig.subplots(len(chosen), 1, squeeze=False)[:, 0])
     for ax, (rep, run) in zip(axes, chosen, strict=True):
         trace = pd.read_parquet(out / "traces" / f"{run['run_id']}.parquet")
+        if "gvf" in trace.columns:  # a Horde's: every GVF's trace
+            trace = trace[trace["gvf"] == run["gvf"]].drop(columns=["gvf", "gamma"])
         plot_predictions(trace, ax=ax, seconds=None)
         ax.set_title(
             f"{REPRESENTATIONS[rep].label} {dims}D, {int(run['n_features'])} features "
@@ -312,7 +318,8 @@ def draw_all(out: str | Path, title: str | None = None, x: str = "n_features") -
         ValueError: No run in the results converged.
     """
     out = Path(out)
-    results = pd.read_parquet(out / "results.parquet")
+    horde = pd.read_parquet(out / "results.parquet")
+    results = one_question(horde)
     if not (~results["diverged"]).any():
         raise ValueError(f"{out}/results.parquet: every run diverged; nothing to plot")
     title = title or out.name
@@ -330,6 +337,7 @@ def draw_all(out: str | Path, title: str | None = None, x: str = "n_features") -
     claims = verdicts(results)
     claims.to_csv(written[4].with_suffix(".csv"), index=False)
     written[4].with_suffix(".md").write_text(verdicts_markdown(claims))
-    return [written[0], written[1]] + [
+    files = [written[0], written[1]] + [
         p.with_suffix(s) for p in written[2:] for s in (".md", ".csv")
     ]
+    return files + ([draw_predictions(horde, out, title)] if is_horde(horde) else [])

@@ -148,7 +148,7 @@ class HordeConfig:
 
 
 def _unknown(signal: str, allowed: tuple[str, ...], operator: str) -> None:
-    hint = "" if operator == "human" else f" ({', '.join(OPERATOR_COLUMNS)} need operator human)"
+    hint = f" ({signal} needs operator human)" if signal in OPERATOR_COLUMNS else ""
     raise Bad(f"signals: unknown signal {signal!r}{hint}; allowed: {', '.join(allowed)}")
 
 

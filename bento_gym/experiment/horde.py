@@ -9,8 +9,10 @@ dutch trace). Each GVF is scored exactly as a one-GVF run is (the same MAE over 
 the same question to the Horde's precision (1e-12, see :class:`agents.Horde`).
 
 The result has one row per GVF (the run's columns, then ``gvf``, the GVF's question, its
-error and divergence), one end-of-stream trace for all (a ``gvf`` and a ``gamma`` column),
-and the whole per-step log of the GVFs with ``log = true`` only. The timing columns are those
+error and divergence), one end-of-stream trace for all (a ``gvf`` and a ``gamma`` column;
+the last ``trace_seconds`` in which every GVF's return is complete, so that time scales can be
+overlaid: the longest sets the end), and the whole per-step log of the GVFs with
+``log = true`` only (of all, with ``[run].log_predictions``). The timing columns are those
 of the whole Horde's online step, the same on every row of the run.
 """
 
@@ -94,11 +96,11 @@ def run_horde(spec: RunSpec, df: pd.DataFrame, wall: float) -> dict[str, Any]:
         "features_touched": features_touched(spec.entry, indices),
         "clipped_fraction": float(np.mean((x < low) | (x > high))),
     }
-    rows, traces, logs = [], [], []
+    rows, scored = [], []
     for k, (entry, at) in enumerate(zip(spec.gvfs, horde.diverged_at, strict=True)):
         cumulants = signals[entry.cumulant]
         returns = realised_return(cumulants, entry.gamma)
-        metrics, trace, log = _score(spec, df, predictions[:, k], cumulants, returns)
+        metrics, _, log = _score(spec, df, predictions[:, k], cumulants, returns)
         rows.append(
             run
             | {
@@ -114,14 +116,25 @@ def run_horde(spec: RunSpec, df: pd.DataFrame, wall: float) -> dict[str, Any]:
                 **timing,
             }
         )
-        traces.append(trace.assign(gvf=entry.name, gamma=entry.gamma))
-        if entry.log:
-            logs.append(log.assign(gvf=entry.name))
+        scored.append(log.assign(gvf=entry.name, gamma=entry.gamma))
+    every = spec.options.log_predictions
+    logs = [log for entry, log in zip(spec.gvfs, scored, strict=True) if every or entry.log]
     wall_s = time.perf_counter() - wall
     for row in rows:
         row["wall_s"] = wall_s
     return {
         "rows": rows,
-        "trace": pd.concat(traces, ignore_index=True),
-        "log": pd.concat(logs, ignore_index=True) if logs else None,
+        "trace": _common_trace(scored, spec.options.trace_seconds),
+        "log": pd.concat(logs, ignore_index=True).drop(columns="gamma") if logs else None,
     }
+
+
+def _common_trace(logs: list[pd.DataFrame], seconds: float) -> pd.DataFrame:
+    """The last ``seconds`` of the logs in which every one's realised return is complete."""
+    ends = []
+    for log in logs:
+        complete = log["time"][np.isfinite(log["realised_return"])]
+        ends.append(complete.iloc[-1] if len(complete) else log["time"].iloc[0])
+    end = min(ends)
+    window = [log[(log["time"] >= end - seconds) & (log["time"] <= end)] for log in logs]
+    return pd.concat(window, ignore_index=True)
