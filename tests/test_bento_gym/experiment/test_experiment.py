@@ -27,7 +27,10 @@ from bento_gym.signals import signal_bounds
 from bento_gym.streams import read_stream
 from representations import KanervaCoder, SelectiveKanervaCoder, TileCoder
 
-CONFIGS = sorted((Path(__file__).parents[3] / "configs").glob("*.toml"))
+# horde.toml's 10 s time scales need longer streams than a tiny budget: see test_horde.py.
+CONFIGS = sorted(
+    p for p in (Path(__file__).parents[3] / "configs").glob("*.toml") if p.name != "horde.toml"
+)
 
 
 def ends(values):

@@ -1,15 +1,23 @@
 """Many GVFs in a config: [[gvf]] and [horde] expansion, refusals, one Horde per run, figure."""
 
 import tomllib
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 
-from bento_gym.experiment import draw_all, expand, parse_config, run_experiment, run_task
+from bento_gym.experiment import (
+    draw_all,
+    expand,
+    load_config,
+    parse_config,
+    run_experiment,
+    run_task,
+)
 from bento_gym.experiment.config import GVFConfig, RunOptions
 from bento_gym.experiment.grid import RunSpec
-from bento_gym.experiment.gvfs import GVFEntry
+from bento_gym.experiment.gvfs import GVFEntry, gamma_of_seconds
 from bento_gym.recording import simulate_streams
 from bento_gym.signals import SIGNALS
 
@@ -166,3 +174,15 @@ def test_a_horde_config_runs_end_to_end_with_its_figure(stream_path, tmp_path):
     written = draw_all(tmp_path)
     assert tmp_path / "predictions.png" in written
     assert (tmp_path / "predictions.png").stat().st_size > 0
+
+
+def test_shipped_horde_config_asks_every_signal_at_five_time_scales():
+    c = load_config(Path(__file__).parents[3] / "configs" / "horde.toml")
+    generated = [g for g in c.gvfs if "@g" not in g.name]
+    assert {g.cumulant for g in generated} == {*SIGNALS, "switch"}
+    scales = sorted({g.gamma for g in generated})
+    assert scales == [gamma_of_seconds(s) for s in (0.1, 0.3, 1, 3, 10)]
+    assert len(generated) == 26 * 5 and sum(g.log for g in c.gvfs) == 1
+    runs = expand(c)
+    assert {r.representation for r in runs} == {"tc", "skc"} and {r.dims for r in runs} == {12}
+    assert all(r.gvfs == c.gvfs for r in runs)
