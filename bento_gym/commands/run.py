@@ -48,7 +48,9 @@ def main(args: argparse.Namespace) -> int:
         progress=not args.quiet,
         streams_dir=args.streams_dir,
     )
-    print(f"{len(results)} runs ({int(results['diverged'].sum())} diverged) -> {args.out}")
+    runs = results["run_id"].nunique()
+    each = f" of {len(results) // runs} GVFs each" if "gvf" in results.columns else ""
+    print(f"{runs} runs{each} ({int(results['diverged'].sum())} diverged) -> {args.out}")
     if not args.no_figures:
         for path in draw_all(args.out, title=config.experiment.name):
             print(f"wrote {path}", file=sys.stderr if args.quiet else sys.stdout)

@@ -2,10 +2,11 @@
 
 Results of a Horde (:mod:`bento_gym.experiment.horde`) hold one row per (run, GVF), with a
 ``gvf`` column. :func:`draw_predictions` picks the signal asked at the most time scales and,
-per representation, the run with the lowest mean ``mae_normalised`` over that signal's GVFs
-(at the highest dimension, first stream and seed), and overlays, over the run's trace window,
-each time scale's prediction (solid) and realised return (dashed, same colour), both times
-``1 - gamma`` so that they share the signal's own axis (Modayil, White & Sutton 2014, Fig. 6).
+per representation, the configuration with the lowest mean ``mae_normalised`` over that
+signal's GVFs and the streams (at the highest dimension), and draws its first stream: over the
+run's trace window, each time scale's prediction (solid) and realised return (dashed, same
+colour), both times ``1 - gamma`` so that they share the signal's own axis (as in nexting,
+Modayil, White & Sutton 2014).
 :func:`one_question` gives the classic figures one GVF's rows of a Horde's results.
 """
 
@@ -41,14 +42,15 @@ def _signal(rows: pd.DataFrame) -> str:
 
 
 def _best_run(rows: pd.DataFrame) -> pd.Series:
-    """The run with the lowest mean ``mae_normalised`` over ``rows`` at the highest dims."""
+    """The first run (by stream, seed) of the best configuration at the highest dims.
+
+    The best configuration has the lowest mean ``mae_normalised`` over ``rows`` and streams; a
+    configuration is a run id without its stream.
+    """
     rows = rows[rows["dims"] == rows["dims"].max()]
-    by_run = rows.groupby("run_id", sort=False)
-    score = by_run["mae_normalised"].mean()
-    first = by_run[["stream", "seed"]].first()
-    best = score[score == score.min()].index
-    chosen = first.loc[best].sort_values(["stream", "seed"]).index[0]
-    return rows[rows["run_id"] == chosen].iloc[0]
+    config = rows["run_id"].str.replace(r"__stream\d+$", "", regex=True)
+    best = rows.groupby(config, sort=False)["mae_normalised"].mean().idxmin()
+    return rows[config == best].sort_values(["stream", "seed"]).iloc[0]
 
 
 def draw_predictions(results: pd.DataFrame, out: str | Path, title: str) -> Path:
@@ -74,7 +76,7 @@ def draw_predictions(results: pd.DataFrame, out: str | Path, title: str) -> Path
     signal = _signal(ok)
     ok = ok[ok["cumulant"] == signal]
     reps = sorted(ok["representation"].unique())
-    fig = Figure(figsize=(10, 3.4 * len(reps)), layout="constrained")
+    fig = Figure(figsize=(12, 3.4 * len(reps)), layout="constrained")
     axes = fig.subplots(len(reps), 1, squeeze=False)[:, 0]
     for ax, rep in zip(axes, reps, strict=True):
         rows = ok[ok["representation"] == rep]
@@ -96,7 +98,7 @@ def draw_predictions(results: pd.DataFrame, out: str | Path, title: str) -> Path
         )
         ax.set_ylabel(f"{signal}\n(return x (1 - gamma))")
         ax.set_xlabel("time (s); solid: prediction, dashed: realised return")
-        ax.legend(fontsize="small", loc="best")
+        ax.legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.suptitle(f"{title}: predictions of {signal} at {len(gvfs)} time scales")
     path = out / "predictions.png"
     fig.savefig(path, dpi=110)
