@@ -348,6 +348,8 @@ def parse_config(data: Mapping[str, Any], source: str = "<config>") -> Experimen
             )
     entries = ()
     if isinstance(data.get("gvf"), list):  # [[gvf]]: an array of tables
+        if not data["gvf"]:
+            raise ValueError(f"{source}: [[gvf]]: expected at least one table, got []")
         entries = tuple(
             _build_section(source, "gvf", GVFEntry, table, f"{source}: [[gvf]] #{i + 1}")
             for i, table in enumerate(data["gvf"])

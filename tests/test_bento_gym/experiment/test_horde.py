@@ -98,12 +98,19 @@ def test_gvf_tables_come_before_the_horde_and_keep_their_fields():
         ('[[gvf]]\ncumulant = "elbow_load"\ngamma = 0.9\n', "[[gvf]] #1.name: missing"),
         ("[gvf]\ngamma = 0.5\n[horde]\ngammas = [0.9]\n", "[gvf]: one question or a Horde"),
         ("[baselines]\n[horde]\ngammas = [0.9]\n", "[baselines]: not yet supported"),
+        ('[[gvf]]\nname = "a"\ncumulant = "elbow_load"\ngamma = 0.9\nalpha = 2\n', "#1.alpha"),
     ],
 )
 def test_bad_gvfs_are_refused_naming_the_entry(extra, message):
     with pytest.raises(ValueError, match=r"^c\.toml: ") as info:
         config(extra)
     assert message in str(info.value) and "\n" not in str(info.value)
+
+
+def test_an_empty_gvf_array_is_refused():
+    data = tomllib.loads(BASE.format(operator="scripted")) | {"gvf": []}
+    with pytest.raises(ValueError, match=r"^c\.toml: \[\[gvf\]\]: expected at least one"):
+        parse_config(data, source="c.toml")
 
 
 @pytest.fixture(scope="module")
