@@ -227,7 +227,9 @@ def run_task(spec: RunSpec | BaselineSpec, stream: pd.DataFrame | str | Path) ->
     Returns:
         ``{"row": dict, "trace": DataFrame, "log": DataFrame | None}``: the results row
         (every config field, metrics and timing), the prediction trace at the end of the
-        stream, and the whole per-step log if ``log_predictions`` is set.
+        stream, and the whole per-step log if ``log_predictions`` is set. A run with ``gvfs``
+        (a Horde) gives ``{"rows": [dict, ...], ...}`` instead, one row per GVF (see
+        :func:`bento_gym.experiment.horde.run_horde`).
     """
     wall = time.perf_counter()
     df = _load_stream(stream)

@@ -74,6 +74,13 @@ def test_gvf_tables_come_before_the_horde_and_keep_their_fields():
     (run,) = expand(c)
     assert run.gvfs == c.gvfs and "__horde3-" in run.run_id
 
+    # another question set is another run: a results directory is never resumed across them
+    def run_id(gamma):
+        (spec,) = expand(config(f'[horde]\nsignals = ["wrist_flexion_load"]\ngammas = [{gamma}]\n'))
+        return spec.run_id
+
+    assert run_id(0.8) == run_id(0.8) != run_id(0.7)
+
 
 @pytest.mark.parametrize(
     ("extra", "message"),
