@@ -55,9 +55,11 @@ def main(args: argparse.Namespace) -> int:
         streams_dir=args.streams_dir,
         memory_gib=args.memory_gib,
     )
+    runs = results["run_id"].nunique()
+    each = f" of {len(results) // runs} GVFs each" if "gvf" in results.columns else ""
     failed = int(results["failed"].sum())
     diverged = int(results["diverged"].sum())
-    print(f"{len(results)} runs ({diverged} diverged, {failed} failed) -> {args.out}")
+    print(f"{runs} runs{each} ({diverged} diverged, {failed} failed) -> {args.out}")
     if not args.no_figures:
         for path in draw_all(args.out, title=config.experiment.name):
             print(f"wrote {path}", file=sys.stderr if args.quiet else sys.stdout)

@@ -125,7 +125,10 @@ def fingerprint(spec: Spec, stream_hash: str) -> str:
 
 
 def row_is_done(path: Path, expected: str) -> bool:
-    """Whether the row file ``path`` reads back as one finished row with that fingerprint."""
+    """Whether the row file ``path`` reads back as a finished run with that fingerprint.
+
+    A run has one row (a Horde: one per GVF); every row must carry the fingerprint.
+    """
     import pyarrow as pa
     import pyarrow.parquet as pq
 
@@ -133,7 +136,9 @@ def row_is_done(path: Path, expected: str) -> bool:
         table = pq.read_table(path)
     except (OSError, pa.ArrowException):  # missing, truncated, empty or not Parquet
         return False
-    if table.num_rows != 1 or "fingerprint" not in table.column_names:
+    if table.num_rows < 1 or "fingerprint" not in table.column_names:
         return False
-    row = table.slice(0, 1).to_pylist()[0]
-    return row["fingerprint"] == expected and not row.get("failed", False)
+    rows = table.select(
+        [c for c in ("fingerprint", "failed") if c in table.column_names]
+    ).to_pylist()
+    return all(row["fingerprint"] == expected and not row.get("failed", False) for row in rows)

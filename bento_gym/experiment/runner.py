@@ -80,9 +80,9 @@ RETRIES = 2
 """Further attempts of a run whose local worker died (then it is recorded as failed)."""
 
 
-def _row_frame(row: dict[str, Any]) -> pd.DataFrame:
-    """One results row with fixed dtypes (nullable ints for fields a coder does not have)."""
-    frame = pd.DataFrame([row])
+def _row_frame(rows: list[dict[str, Any]]) -> pd.DataFrame:
+    """A run's results rows with fixed dtypes (nullable ints for fields a coder does not have)."""
+    frame = pd.DataFrame(rows)
     dtypes = {int: "Int64", float: "float64", str: "string"}
     for col, kind in param_columns().items():
         if col != "seed":
@@ -103,19 +103,28 @@ def _attempt(spec: Spec, stream: Any) -> dict[str, Any]:
         result = run_task(spec, stream)
     except Exception as exc:  # recorded in the row, not lost
         return _failed(spec, f"{type(exc).__name__}: {exc}".splitlines()[0])
-    result["row"] |= {"failed": False, "error": ""}
+    for row in _rows(result):
+        row |= {"failed": False, "error": ""}
     return result | {"spec": spec}
 
 
+def _rows(result: dict[str, Any]) -> list[dict[str, Any]]:
+    """A result's rows: one, or a Horde's one per GVF."""
+    return result["rows"] if "rows" in result else [result["row"]]
+
+
 def _save_run(out: Path, result: dict[str, Any], hashes: dict[tuple[str, int], str]) -> None:
-    run_id = result["row"]["run_id"]
+    rows = _rows(result)
+    run_id = rows[0]["run_id"]
     if result["trace"] is not None:
         write_parquet_atomic(result["trace"], out / "traces" / f"{run_id}.parquet")
     if result["log"] is not None:
         write_parquet_atomic(result["log"], out / "logs" / f"{run_id}.parquet")
     spec = result["spec"]
-    row = result["row"] | {"fingerprint": fingerprint(spec, hashes[spec.stream_key])}
-    write_parquet_atomic(_row_frame(row), out / "runs" / f"{run_id}.parquet")
+    stamp = {"fingerprint": fingerprint(spec, hashes[spec.stream_key])}
+    write_parquet_atomic(
+        _row_frame([row | stamp for row in rows]), out / "runs" / f"{run_id}.parquet"
+    )
 
 
 def _stream_hash(path: Path) -> str:
@@ -144,6 +153,7 @@ def _check_streams(config: ExperimentConfig, streams: dict[tuple[str, int], Path
     from agents import complete_returns
 
     calibrate = "calibration" in as_tuple(config.sensors.bounds)
+    gamma = max([g.gamma for g in config.gvfs] or [config.gvf.gamma])
     for (construction, stream), path in streams.items():
         n = pq.read_metadata(path).num_rows
         if config.streams.files:
@@ -153,9 +163,9 @@ def _check_streams(config: ExperimentConfig, streams: dict[tuple[str, int], Path
             where = f"[streams].trials: {config.streams.trials} trials give {n} steps"
             where += f" (stream {stream})"
             advice = "use more trials"
-        if not complete_returns(config.gvf.gamma, n).any():
+        if not complete_returns(gamma, n).any():
             raise ValueError(
-                f"{where}, too few for any complete return at gamma {config.gvf.gamma:g}; {advice}"
+                f"{where}, too few for any complete return at gamma {gamma:g}; {advice}"
             )
         seconds = config.sensors.calibration_seconds
         if calibrate and n / CONTROL_HZ <= seconds:
@@ -396,11 +406,13 @@ def _sweep(
     _write_provenance(out, config, started=started, finished=None, **session)
 
     def save(result: dict[str, Any]) -> None:
-        if result["row"].get("degenerate"):
-            warnings.warn(f"{result['row']['run_id']}: {result['row']['degenerate']}", stacklevel=2)
-        if records:
-            result["row"]["stream_sha256"] = records[result["row"]["stream"]]["sha256"]
-        result["row"] |= dataset
+        rows = _rows(result)
+        if rows[0].get("degenerate"):
+            warnings.warn(f"{rows[0]['run_id']}: {rows[0]['degenerate']}", stacklevel=2)
+        for row in rows:
+            if records:
+                row["stream_sha256"] = records[row["stream"]]["sha256"]
+            row |= dataset
         _save_run(out, result, hashes)
 
     def execute(batch: list[Spec], on_done: Callable[[dict[str, Any]], None]) -> None:
