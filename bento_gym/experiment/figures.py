@@ -52,7 +52,12 @@ from bento_gym.experiment.baselines import BASELINES
 from bento_gym.experiment.coders import REPRESENTATIONS, param_columns
 from bento_gym.experiment.figures_horde import draw_predictions, is_horde, one_question
 from bento_gym.experiment.stats import t_interval
-from bento_gym.experiment.verdicts import CONDITION_COLUMNS, verdicts, verdicts_markdown
+from bento_gym.experiment.verdicts import (
+    CONDITION_COLUMNS,
+    robustness_table,
+    verdicts,
+    verdicts_markdown,
+)
 from bento_gym.paper import STEP_BUDGET_MS, TABLE1
 from bento_gym.signals import SIGNAL_UNITS
 
@@ -444,6 +449,14 @@ BEST_CAPTION = (
 )
 """The caption written above ``best.md``."""
 
+ROBUSTNESS_CAPTION = (
+    "Which verdicts survive which choices: for each claim of `verdicts.md` and each value of "
+    "each choice swept (input bounds, temperatures, stream construction, step size), `k/n` "
+    "says the claim holds in k of the n conditions with that value; the last columns count "
+    "each verdict over all conditions."
+)
+"""The caption written above ``robustness.md`` (results with several conditions)."""
+
 
 def _write_table(df: pd.DataFrame, stem: Path, caption: str) -> None:
     df.to_csv(stem.with_suffix(".csv"), index=False)
@@ -502,6 +515,10 @@ def draw_all(
     claims = verdicts(results)
     claims.to_csv(written[4].with_suffix(".csv"), index=False)
     written[4].with_suffix(".md").write_text(verdicts_markdown(claims))
+    conditions = [c for c in CONDITION_COLUMNS if c in claims and claims[c].nunique() > 1]
+    if conditions:  # a robustness study: which verdicts hold under which choices
+        written.append(out / "robustness")
+        _write_table(robustness_table(claims), written[5], ROBUSTNESS_CAPTION)
     files = [written[0], written[1]] + [
         p.with_suffix(s) for p in written[2:] for s in (".md", ".csv")
     ]

@@ -22,9 +22,16 @@ import numpy as np
 import pandas as pd
 
 from bento_gym.experiment.coders import param_columns
-from bento_gym.experiment.stats import loso, select, stream_table, t_interval, verdict
+from bento_gym.experiment.stats import VERDICTS, loso, select, stream_table, t_interval, verdict
 
-__all__ = ["CONDITION_COLUMNS", "Claim", "claims", "verdicts", "verdicts_markdown"]
+__all__ = [
+    "CONDITION_COLUMNS",
+    "Claim",
+    "claims",
+    "robustness_table",
+    "verdicts",
+    "verdicts_markdown",
+]
 
 CONDITION_COLUMNS: tuple[str, ...] = (
     "bounds",
@@ -279,3 +286,27 @@ def verdicts_markdown(table: pd.DataFrame) -> str:
         ]
         lines.append("| " + " | ".join(cells) + " |")
     return caption + "\n".join(lines) + "\n"
+
+
+def robustness_table(table: pd.DataFrame) -> pd.DataFrame:
+    """Per claim, in how many conditions it holds, for each value of each choice.
+
+    Args:
+        table: :func:`verdicts` over results with several conditions.
+
+    Returns:
+        One row per claim: ``claim``, then one ``holds`` count column per (choice, value), each
+        as ``"k/n"`` (the claim holds in ``k`` of the ``n`` conditions with that value), then
+        the totals of each verdict over all conditions.
+    """
+    choices = [c for c in CONDITION_COLUMNS if c in table.columns and table[c].nunique() > 1]
+    rows = []
+    for claim, group in table.groupby("paper", sort=False):
+        row: dict[str, object] = {"claim": claim}
+        for choice in choices:
+            for value, sub in group.groupby(choice, sort=True):
+                row[f"{choice}={value}"] = f"{int((sub['verdict'] == 'holds').sum())}/{len(sub)}"
+        for name in VERDICTS:
+            row[name] = int((group["verdict"] == name).sum())
+        rows.append(row)
+    return pd.DataFrame(rows)
