@@ -299,7 +299,13 @@ def robustness_table(table: pd.DataFrame) -> pd.DataFrame:
         as ``"k/n"`` (the claim holds in ``k`` of the ``n`` conditions with that value), then
         the totals of each verdict over all conditions.
     """
-    choices = [c for c in CONDITION_COLUMNS if c in table.columns and table[c].nunique() > 1]
+    table = table.copy()
+    if {"alpha", "alpha_per_active"} <= set(table.columns):  # one step-size choice, not two
+        per_active = table["alpha_per_active"].astype(bool)
+        table["step_size"] = table["alpha"].map(repr) + np.where(per_active, " / active", "")
+        table = table.drop(columns=["alpha", "alpha_per_active"])
+    columns = [c for c in (*CONDITION_COLUMNS, "step_size") if c in table.columns]
+    choices = [c for c in columns if table[c].nunique() > 1]
     rows = []
     for claim, group in table.groupby("paper", sort=False):
         row: dict[str, object] = {"claim": claim}
