@@ -258,6 +258,11 @@ class SortingEnv(MujocoEnv, EzPickle):
         """A copy of the last reading of all 25 signals, in ``SIGNALS`` order."""
         return self._signals.copy()
 
+    @property
+    def servo_current(self) -> np.ndarray:
+        """Each servo's current draw now (A), as the thermal and supply models see it (a copy)."""
+        return self._sensors.current.copy()
+
     # -- session bookkeeping -------------------------------------------------------------
 
     def _start_trial(self, trial: int) -> None:

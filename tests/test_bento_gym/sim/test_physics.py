@@ -53,7 +53,7 @@ def test_each_servo_tracks_its_target(env, j):
     tolerance = (abs(d.qfrc_bias[j]) + m.dof_frictionloss[j]) / kp + 1e-3
     assert abs(d.qpos[j] - goal[j]) <= tolerance
     assert abs(d.qpos[j] - HOME[j]) > 0.1  # it moved
-    reading = env._signals[5 * j]
+    reading = env.readings[5 * j]
     assert abs(reading - d.qpos[j]) <= 3 * 2 * np.pi / 4096  # encoder within a few ticks
 
 
@@ -84,7 +84,7 @@ def test_each_servo_saturates_at_its_torque_limit(env, j):
     limit = m.actuator_forcerange[j, 1]
     assert abs(demanded) > limit
     assert d.actuator_force[j] == pytest.approx(np.sign(demanded) * limit)
-    assert env._signals[5 * j + 2] == pytest.approx(np.sign(demanded), abs=0.02)  # load +-1
+    assert env.readings[5 * j + 2] == pytest.approx(np.sign(demanded), abs=0.02)  # load +-1
 
 
 def test_twice_the_range_is_clipped_like_the_range():

@@ -3,7 +3,7 @@ import pytest
 from references.servo_sensors import read_reference
 
 from bento_gym import sensors as S
-from bento_gym.arm import SERVOS, TICK, VELOCITY_UNIT
+from bento_gym.arm import HOME, SERVOS, TICK, VELOCITY_UNIT, goal_to_action
 from bento_gym.envs.sorting import SortingEnv
 from bento_gym.signals import JOINTS, SIGNALS
 
@@ -65,12 +65,12 @@ def test_bad_sensor_parameters():
 
 
 def _column(env, joint, quantity):
-    return env.unwrapped._signals[SIGNALS.index(f"{joint}_{quantity}")]
+    return env.unwrapped.readings[SIGNALS.index(f"{joint}_{quantity}")]
 
 
 def _hold(env, steps, torque=0.0):
     """Hold the current goal with an external torque on the elbow for ``steps`` steps."""
-    action = env.unwrapped._actions_hold
+    action = goal_to_action(HOME)
     env.unwrapped.data.qfrc_applied[1] = torque
     temps, volts, loads, currents = [], [], [], []
     for _ in range(steps):
@@ -78,7 +78,7 @@ def _hold(env, steps, torque=0.0):
         temps.append(_column(env, "elbow", "temperature"))
         volts.append(_column(env, "elbow", "voltage"))
         loads.append(_column(env, "elbow", "load"))
-        current = env.unwrapped._sensors.current
+        current = env.unwrapped.servo_current
         currents.append((current.sum(), current[1]))
     return np.array(temps), np.array(volts), np.array(loads), np.array(currents)
 
@@ -87,9 +87,6 @@ def _hold(env, steps, torque=0.0):
 def env():
     env = SortingEnv(n_trials=1, trial_timeout=1e6)
     env.reset(seed=0)
-    from bento_gym.arm import HOME, goal_to_action
-
-    env._actions_hold = goal_to_action(HOME)
     yield env
     env.close()
 
@@ -151,7 +148,7 @@ def test_noiseless_readings_are_exact_quantisations():
     env.reset(seed=0)
     env.step(np.zeros(5, dtype=np.float32))
     d = env.data
-    readings = env._signals.reshape(len(JOINTS), 5)
+    readings = env.readings.reshape(len(JOINTS), 5)
     np.testing.assert_allclose(readings[:, 0], np.round(d.qpos[:5] / TICK) * TICK, atol=1e-12)
     limits = env.model.actuator_forcerange[:, 1]
     expected = np.round(np.clip(d.actuator_force / limits, -1, 1) * 1000) / 1000
