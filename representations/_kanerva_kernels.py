@@ -39,7 +39,7 @@ from numba import njit
 from numba.cpython.unsafe.numbers import trailing_zeros
 
 from ._scaling import _clip_scaled
-from .config import CACHE, FASTMATH
+from .config import CACHE, FASTMATH, FILTER_FASTMATH
 
 __all__ = ["_kanerva_batch", "_kanerva_encode", "_skc_batch", "_skc_encode"]
 
@@ -310,37 +310,54 @@ def _kth_smallest(a, n, rank, work):  # pragma: no cover - compiled
     return _quickselect(work, np.int64(m), rank - below - 1)
 
 
+_PACK = np.uint64(0x0102040810204080)
+"""Times eight 0/1 bytes in a little-endian word, its top byte holds them as eight bits."""
+
+
+@njit(cache=CACHE)
+def _popcount(x):  # pragma: no cover - compiled
+    """Number of set bits of the uint64 ``x`` (SWAR)."""
+    x = x - ((x >> np.uint64(1)) & np.uint64(0x5555555555555555))
+    x = (x & np.uint64(0x3333333333333333)) + ((x >> np.uint64(2)) & np.uint64(0x3333333333333333))
+    x = (x + (x >> np.uint64(4))) & np.uint64(0x0F0F0F0F0F0F0F0F)
+    return np.int64((x * np.uint64(0x0101010101010101)) >> np.uint64(56))
+
+
 @njit(cache=CACHE, fastmath=FASTMATH)
 def _collect(dist, n, first, thr, cand, cand_ix, m, flags):  # pragma: no cover - compiled
     """Append ``dist[i] <= thr`` (index ``first + i``) to the candidates from position m.
 
     A vectorised pass writes one byte per entry (1 for a hit) into ``flags`` (uint8, at least
-    ``n`` rounded up to 8), then the hits are found eight bytes at a time (a set bit per hit)
-    and only they are written: a few percent of the entries qualify, so this costs about a
-    third of writing every entry branchlessly. Candidates stay in ascending index order.
-    Returns the new count, or -1 when the buffers might not hold all ``n`` (the caller then
-    falls back).
+    ``n`` rounded up to 64); each 64 bytes are packed into one bit mask (a multiply per eight
+    bytes) and only the set bits are visited: a few percent of the entries qualify, and one
+    mask per 64 entries keeps the mispredicted loop exits few. Candidates stay in ascending
+    index order. Returns the new count, or -1 when the buffers might not hold all ``n`` (the
+    caller then falls back).
     """
     if m < 0 or m + n > cand.shape[0]:
         return -1
-    n_words = (n + 7) // 8
+    n_masks = (n + 63) // 64
     for i in range(n):
         flags[i] = dist[i] <= thr
-    for i in range(n, n_words * 8):
+    for i in range(n, n_masks * 64):
         flags[i] = 0
-    words = flags[: n_words * 8].view(np.uint64)
-    # An unsigned position spares numba's negative-index wraparound code.
+    words = flags[: n_masks * 64].view(np.uint64)
+    # Unsigned positions spare numba's negative-index wraparound code.
     pos = np.uint64(m)
     one = np.uint64(1)
-    three = np.uint64(3)
-    for w in range(n_words):
-        word = words[w]
-        while word != 0:
-            i = w * 8 + np.int64(trailing_zeros(word) >> three)
+    top = np.uint64(56)
+    for w in range(n_masks):
+        mask = np.uint64(0)
+        for k in range(8):
+            mask |= ((words[8 * w + k] * _PACK) >> top) << np.uint64(8 * k)
+        base = w * 64
+        # A counted loop: its exit is mispredicted once per mask, not once per hit.
+        for _ in range(_popcount(mask)):
+            i = base + np.int64(trailing_zeros(mask))
             cand[pos] = dist[i]
             cand_ix[pos] = first + i
             pos += one
-            word &= word - one
+            mask &= mask - one
     return np.int64(pos)
 
 
@@ -368,6 +385,162 @@ def _emit(dist, index, m, c, kth, out_idx, out_d):  # pragma: no cover - compile
         k += np.uint64((di < kth) | tie)
 
 
+_U32 = 2.0**-24
+"""Unit roundoff of float32."""
+
+
+@njit(cache=CACHE)
+def _filter_margin(d):  # pragma: no cover - compiled
+    """A bound ``E`` on ``|g_i - D_i|`` for every prototype ``i`` (see ``_skc_encode``).
+
+    ``g_i = fl(||p_i||^2 + ||u||^2 + sum_j p_ij q_j)`` (float32, ``q_j = fl(-2 u_j)``, products
+    fused or not) against the reference distance ``D_i``, all in the unit cube (so
+    ``||p_i||^2, ||u||^2, D <= d`` and ``sum_j |p_ij q_j| <= 2 d``). With ``gamma(n) = n u /
+    (1 - n u)``: summing the ``d + 2`` terms errs by at most ``gamma(d + 2)`` times their
+    absolute sum ``4 d``; rounding ``||p||^2``, ``||u||^2`` and ``q`` to float32 by ``d u``,
+    ``d u`` and ``2 d u``; the reference sum of ``d`` rounded squares of rounded differences
+    by ``gamma(d + 2) d``. Underflow adds at most ``2 ** -126`` per operation. The result is
+    doubled for slack (it still admits only a handful of extra candidates).
+    """
+    gamma = (d + 2) * _U32 / (1.0 - (d + 2) * _U32)
+    return 2.0 * (gamma * 5.0 * d + 4.0 * _U32 * d + (3 * d + 4) * 2.0**-126)
+
+
+@njit(cache=CACHE)
+def _dim(rows, q, j, start, stop):  # pragma: no cover - compiled
+    """Row ``j`` of a block and ``q[j]``, or (past the last dimension) the norm row and 0."""
+    d = q.shape[0]
+    if j < d:
+        return rows[j, start:stop], q[j]
+    return rows[d, start:stop], np.float32(0.0)
+
+
+@njit(cache=CACHE, fastmath=FILTER_FASTMATH)
+def _filter_rows(rows, q, shift, start, stop, out):  # pragma: no cover - compiled
+    """``out[i - start] = rows[d, i] + shift + sum_j rows[j, i] * q[j]`` in float32.
+
+    ``rows`` is one storage block (2 d + 1, B) whose row ``d`` holds the squared norms. Four
+    dimensions per pass, summed pairwise (short dependency chains; the error bound of
+    ``_filter_margin`` holds for any order and for fused multiply-adds, which
+    ``FILTER_FASTMATH`` allows); a last pass short of four adds exact zeros.
+    """
+    n = stop - start
+    d = q.shape[0]
+    nrm = rows[d, start:stop]
+    for j in range(0, d, 4):
+        r0, q0 = _dim(rows, q, j, start, stop)
+        r1, q1 = _dim(rows, q, j + 1, start, stop)
+        r2, q2 = _dim(rows, q, j + 2, start, stop)
+        r3, q3 = _dim(rows, q, j + 3, start, stop)
+        if j == 0:
+            for i in range(n):
+                out[i] = (nrm[i] + shift) + ((r0[i] * q0 + r1[i] * q1) + (r2[i] * q2 + r3[i] * q3))
+        else:
+            for i in range(n):
+                out[i] += (r0[i] * q0 + r1[i] * q1) + (r2[i] * q2 + r3[i] * q3)
+
+
+@njit(cache=CACHE)
+def _filter_all(protos, q, shift, K, out):  # pragma: no cover - compiled
+    """The filter values (see ``_filter_rows``) of all ``K`` prototypes into ``out[:K]``."""
+    B = protos.shape[2]
+    for start in range(0, K, B):
+        stop = min(start + B, K)
+        _filter_rows(protos[start // B], q, shift, 0, stop - start, out[start:])
+
+
+@njit(cache=CACHE, fastmath=FASTMATH)
+def _exact_dists(protos, u, index, m, out):  # pragma: no cover - compiled
+    """``out[k]`` = squared distance to prototype ``index[k]``, as ``_sqdist_rows`` sums it.
+
+    Reads the prototype-major copy in each block (rows ``d + 1`` on): one cache line or two
+    per prototype instead of one per dimension.
+    """
+    rows, B = protos.shape[1], protos.shape[2]
+    d = u.shape[0]
+    flat = protos.reshape(protos.size)
+    zero = out.dtype.type(0.0)
+    k = 0
+    # Four candidates at a time: independent sums overlap (each keeps its order).
+    while k < m:
+        o0 = _row_offset(index[k], rows, B, d)
+        o1 = _row_offset(index[min(k + 1, m - 1)], rows, B, d)
+        o2 = _row_offset(index[min(k + 2, m - 1)], rows, B, d)
+        o3 = _row_offset(index[min(k + 3, m - 1)], rows, B, d)
+        a0, a1, a2, a3 = zero, zero, zero, zero
+        for j in range(d):
+            uj = u[j]
+            e0 = flat[o0 + j] - uj
+            e1 = flat[o1 + j] - uj
+            e2 = flat[o2 + j] - uj
+            e3 = flat[o3 + j] - uj
+            a0 += e0 * e0
+            a1 += e1 * e1
+            a2 += e2 * e2
+            a3 += e3 * e3
+        out[k] = a0
+        if k + 3 < m:
+            out[k + 1] = a1
+            out[k + 2] = a2
+            out[k + 3] = a3
+        else:
+            if k + 1 < m:
+                out[k + 1] = a1
+            if k + 2 < m:
+                out[k + 2] = a2
+        k += 4
+
+
+@njit(cache=CACHE)
+def _row_offset(i, rows, B, d):  # pragma: no cover - compiled
+    """Offset of prototype ``i``'s prototype-major copy in the flattened blocked array."""
+    b = i // B
+    return (b * rows + d + 1) * B + (i - b * B) * d
+
+
+@njit(cache=CACHE)
+def _round_up32(v):  # pragma: no cover - compiled
+    """The smallest float32 >= the float64 ``v``."""
+    r = np.float32(v)
+    if np.float64(r) < v:
+        r = np.nextafter(r, np.float32(np.inf))
+    return r
+
+
+@njit(cache=CACHE)
+def _filtered_candidates(g, K, c, thr, margin, cand, cand_ix, work, flags, n_block):
+    # pragma: no cover - compiled
+    """The prototypes that can be among the c nearest, from their filter values ``g``.
+
+    Collects ``g_i <= thr`` into ``(cand, cand_ix)`` (index order), takes the c-th smallest
+    ``gamma`` of them and keeps those with ``g_i <= gamma + 2 margin`` (collecting again from
+    ``g`` when that limit exceeds ``thr``). Returns their count (>= c), or -1 when the
+    buffers did not suffice or fewer than c qualified (the caller then falls back).
+    """
+    m = 0
+    for start in range(0, K, n_block):
+        stop = min(start + n_block, K)
+        m = _collect(g[start:stop], stop - start, start, thr, cand, cand_ix, m, flags)
+        if m < 0:
+            return -1
+    if m < c:
+        return -1
+    gamma = _kth_smallest(cand, m, c, work)
+    limit = _round_up32(np.float64(gamma) + 2.0 * margin)
+    if limit > thr:  # rare: a prototype outside the first collection may still qualify
+        m = 0
+        for start in range(0, K, n_block):
+            stop = min(start + n_block, K)
+            m = _collect(g[start:stop], stop - start, start, limit, cand, cand_ix, m, flags)
+            if m < 0:
+                return -1
+    kept = np.uint64(0)
+    for i in range(m):
+        cand_ix[kept] = cand_ix[i]
+        kept += np.uint64(cand[i] <= limit)
+    return np.int64(kept)
+
+
 @njit(cache=CACHE, fastmath=FASTMATH)
 def _skc_encode(x, fparams, protos, iparams, fbuf, ibuf, out):  # pragma: no cover - compiled
     """Write the c nearest prototypes into ``out`` (index order; (distance, index) if real).
@@ -382,10 +555,6 @@ def _skc_encode(x, fparams, protos, iparams, fbuf, ibuf, out):  # pragma: no cov
     n_work = max(n_sample, cap)
     u = fbuf[:d]
     o = d
-    block = fbuf[o : o + n_block]
-    o += n_block
-    sample = fbuf[o : o + n_sample]
-    o += n_sample
     work = fbuf[o : o + n_work]
     o += n_work
     cand = fbuf[o : o + cap]
@@ -396,22 +565,29 @@ def _skc_encode(x, fparams, protos, iparams, fbuf, ibuf, out):  # pragma: no cov
     full = fbuf[o : o + K]
     cand_ix = ibuf[:cap]
     tmp_ix = ibuf[cap : cap + c]
-    flags = ibuf[cap + c :].view(np.uint8)
+    n_flags = 8 * ((max(n_sample, n_block) + 63) // 64)
+    flags = ibuf[cap + c : cap + c + n_flags].view(np.uint8)
+    filt = ibuf[cap + c + n_flags :].view(np.float32)
+    q = filt[:d]
+    g = filt[d : d + K]
     status = _scale_unit(x, fparams, u)
     if status < 0:
         return status
     done = False
     if n_sample < K:
-        _sqdist_block(protos, u, 0, n_sample, sample)
-        thr = _bracket(sample, n_sample, rank, _BISECTIONS)[1]
-        m = _collect(sample, n_sample, 0, thr, cand, cand_ix, 0, flags)
-        start = n_sample
-        while start < K and m >= 0:
-            stop = min((start // n_block + 1) * n_block, K)  # up to the next storage block
-            _sqdist_block(protos, u, start, stop, block)
-            m = _collect(block, stop - start, start, thr, cand, cand_ix, m, flags)
-            start = stop
-        if m >= c:
+        shift = 0.0
+        for j in range(d):
+            q[j] = np.float32(-2.0 * u[j])
+            shift += np.float64(u[j]) * np.float64(u[j])
+        _filter_all(protos, q, np.float32(shift), K, g)
+        thr = _bracket(g, n_sample, rank, _BISECTIONS)[1]
+        margin = _filter_margin(d)
+        m = _filtered_candidates(g, K, c, thr, margin, cand, cand_ix, work, flags, n_block)
+        if m == c and not real:  # the c nearest, no tie at the c-th: no distance needed
+            out[:c] = cand_ix[:c]
+            done = True
+        elif m >= c:
+            _exact_dists(protos, u, cand_ix, m, cand)
             kth = _kth_smallest(cand, m, c, work)
             _emit(cand, cand_ix, m, c, kth, out, dist)
             done = True

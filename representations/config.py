@@ -12,6 +12,7 @@ __all__ = [
     "BLOCK",
     "CACHE",
     "FASTMATH",
+    "FILTER_FASTMATH",
     "SAMPLE_HITS",
     "SAMPLE_MIN",
     "SAMPLE_SIGMAS",
@@ -20,6 +21,10 @@ __all__ = [
 
 FASTMATH = False
 """Never reorder floating-point sums (rankings must be reproducible bit for bit)."""
+
+FILTER_FASTMATH = {"contract"}
+"""The selective Kanerva filter pass may fuse multiply-adds (nothing else): its rounding error
+is bounded either way and only widens the candidate set, never the ranking."""
 
 CACHE = not numba.config.BOUNDSCHECK
 """Cache compiled kernels on disk, except under ``NUMBA_BOUNDSCHECK=1``: numba's cache ignores

@@ -81,20 +81,32 @@ class _PrototypeCoder:
         return self.n_features
 
     def _set_prototypes(self, prototypes: np.ndarray) -> None:
-        """Store (K, d) prototypes in the blocked layout of the kernels, zero-padded."""
+        """Store (K, d) prototypes in the blocked layout of the kernels, zero-padded.
+
+        Each block (2 d + 1, BLOCK) holds one row per dimension, then the squared norms
+        (summed in float64, rounded to float32) for the selective Kanerva filter, then the
+        block's prototypes one after the other (d rows' worth, for gathering candidates).
+        """
         K, d = prototypes.shape
         n_blocks = -(-K // BLOCK)
-        blocked = np.zeros((n_blocks, d, BLOCK), dtype=np.float32)
+        norms = np.square(prototypes.astype(np.float64)).sum(axis=1).astype(np.float32)
+        blocked = np.zeros((n_blocks, 2 * d + 1, BLOCK), dtype=np.float32)
         for b in range(n_blocks):
-            blocked[b, :, : min(BLOCK, K - b * BLOCK)] = prototypes[b * BLOCK : (b + 1) * BLOCK].T
+            rows = prototypes[b * BLOCK : (b + 1) * BLOCK]
+            n = rows.shape[0]
+            blocked[b, :d, :n] = rows.T
+            blocked[b, d, :n] = norms[b * BLOCK : b * BLOCK + n]
+            blocked[b, d + 1 :].reshape(-1)[: n * d] = rows.reshape(-1)
         blocked.flags.writeable = False
         self._protos = blocked
 
     @property
     def prototypes(self) -> np.ndarray:
         """The (K, d) float32 prototype matrix in the unit cube (a new array on every access)."""
-        n_blocks, d, B = self._protos.shape
-        return self._protos.transpose(0, 2, 1).reshape(n_blocks * B, d)[: self.n_features].copy()
+        n_blocks, _, B = self._protos.shape
+        d = self.n_dims
+        rows = self._protos[:, :d].transpose(0, 2, 1).reshape(n_blocks * B, d)
+        return rows[: self.n_features].copy()
 
     def scale(self, x: np.ndarray) -> np.ndarray:
         """The unit-cube point that ``x`` (d,) or a batch (T, d) is compared with."""
@@ -248,11 +260,10 @@ class SelectiveKanervaCoder(_PrototypeCoder):
         n_work = max(self._n_sample, self._cap)
         # The last K entries are touched only by the exact fallback pass: untouched pages of
         # np.empty cost no memory.
-        self._fbuf = np.empty(
-            d + BLOCK + self._n_sample + n_work + self._cap + 2 * c + K, dtype=dtype
-        )
-        n_flags = -(-max(self._n_sample, BLOCK) // 8)  # bytes of _collect's flags, in int64
-        self._ibuf = np.empty(self._cap + c + n_flags, dtype=np.int64)
+        self._fbuf = np.empty(d + n_work + self._cap + 2 * c + K, dtype=dtype)
+        n_flags = 8 * -(-max(self._n_sample, BLOCK) // 64)  # _collect's flag bytes, in int64
+        n_filter = -(-(d + K) // 2)  # float32 query and filter values, in int64
+        self._ibuf = np.empty(self._cap + c + n_flags + n_filter, dtype=np.int64)
         self._iparams = np.array(
             [K, c, self._n_sample, self._rank, self._cap, self.real_valued], dtype=np.int64
         )
