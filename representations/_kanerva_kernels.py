@@ -11,25 +11,33 @@ ranks identically.
 Selection of the ``c`` nearest (ties broken by the lower prototype index) is exact and
 allocation-free:
 
-1. A threshold is estimated from the first ``S`` prototypes (uniform random, so a fair sample):
-   a value at or a little above the ``r``-th smallest sample distance (a few bisection steps),
-   ``r`` a few standard deviations above the expected number of sample prototypes among the
-   ``c`` nearest.
-2. One fused pass collects every prototype with distance <= threshold as a candidate.
-3. If at least ``c`` and at most ``cap`` prototypes qualified, the ``c``-th candidate distance
-   is found exactly (bisection to a narrow bracket, then quickselect inside it); otherwise
-   (rare) an exact quickselect over all ``K`` distances is used. Either way the result is
-   identical; only the speed differs. Ties at the ``c``-th distance go to the lower indices.
+1. A cheap filter value ``g_i = ||p_i||^2 + ||u||^2 - 2 p_i . u`` is computed for every
+   prototype in float32 (vectorised over prototypes, fused multiply-adds allowed), with a
+   proven bound ``|g_i - D_i| <= E`` against the reference distance ``D_i``
+   (``_filter_margin``).
+2. A threshold is estimated from the first ``S`` filter values (uniform random prototypes, so
+   a fair sample): a value at or a little above the ``r``-th smallest (a few bisection
+   steps), ``r`` a few standard deviations above the expected number of sample prototypes
+   among the ``c`` nearest; every prototype under it is collected as a candidate.
+3. With ``gamma`` the c-th smallest candidate filter value, every prototype among the c
+   nearest has ``g_i <= gamma + 2 E`` (at least c prototypes have ``D <= gamma + E``), so
+   only those are kept. If exactly c remain (the usual case) they are the c nearest with no
+   tie at the c-th; otherwise their exact distances are computed in the reference order and
+   the ``c``-th is selected exactly among them. If the estimate failed (rare), an exact
+   quickselect over all ``K`` distances is used. Either way the result is identical; only the
+   speed differs. Ties at the ``c``-th distance go to the lower indices.
 
 Scratch layouts (allocated once by the coder):
 
+- ``protos`` float32 (n_blocks, 2 d + 1, B): per block, one row per dimension, the squared
+  norms, then the block's prototypes one after the other (for gathering candidates).
 - ``fparams`` float64 (2, d): rows ``low`` and ``1 / (high - low)``.
 - ``iparams`` int64: ``[K, c, S, r, cap, real_valued]`` (few arguments: numba's call overhead
   grows with each one).
-- ``fbuf`` float64 or float32: ``[u (d) | block (B) | sample (S) | work (max(S, cap)) |
-  cand (cap) | dist (c) | tmp (c) | full (K)]``, ``full`` holding all distances on the exact
-  path only; ``ibuf`` int64: ``[cand_index (cap) | tmp (c) | flags]``, ``flags`` viewed as
-  ``max(S, B)`` bytes (rounded up to 8) for the candidate search.
+- ``fbuf`` float64 or float32: ``[u (d) | work (max(S, cap)) | cand (cap) | dist (c) |
+  tmp (c) | full (K)]``, ``full`` holding all distances on the exact path only; ``ibuf``
+  int64: ``[cand_index (cap) | tmp (c) | flags | q (d) and g (K) as float32]``, ``flags``
+  viewed as ``max(S, B)`` bytes (rounded up to 64) for the candidate search.
 """
 
 from __future__ import annotations
@@ -407,37 +415,46 @@ def _filter_margin(d):  # pragma: no cover - compiled
 
 
 @njit(cache=CACHE)
-def _dim(rows, q, j, start, stop):  # pragma: no cover - compiled
+def _dim(q, j):  # pragma: no cover - compiled
     """Row ``j`` of a block and ``q[j]``, or (past the last dimension) the norm row and 0."""
     d = q.shape[0]
     if j < d:
-        return rows[j, start:stop], q[j]
-    return rows[d, start:stop], np.float32(0.0)
+        return np.uint64(j), q[j]
+    return np.uint64(d), np.float32(0.0)
 
 
 @njit(cache=CACHE, fastmath=FILTER_FASTMATH)
-def _filter_rows(rows, q, shift, start, stop, out):  # pragma: no cover - compiled
-    """``out[i - start] = rows[d, i] + shift + sum_j rows[j, i] * q[j]`` in float32.
+def _filter_rows(protos, b, q, shift, lo, hi, out):  # pragma: no cover - compiled
+    """``out[i - lo] = protos[b, d, i] + shift + sum_j protos[b, j, i] * q[j]`` in float32.
 
-    ``rows`` is one storage block (2 d + 1, B) whose row ``d`` holds the squared norms. Four
+    Block ``b`` of the prototypes (2 d + 1, B) holds the squared norms in row ``d``. Four
     dimensions per pass, summed pairwise (short dependency chains; the error bound of
     ``_filter_margin`` holds for any order and for fused multiply-adds, which
-    ``FILTER_FASTMATH`` allows); a last pass short of four adds exact zeros.
+    ``FILTER_FASTMATH`` allows); a last pass short of four adds exact zeros. The block is
+    indexed directly (no array views: each costs reference counting per call).
     """
-    n = stop - start
     d = q.shape[0]
-    nrm = rows[d, start:stop]
+    # Unsigned positions: no negative-index wraparound code, which would block vectorising.
+    first = np.uint64(lo)
+    last = np.uint64(d)
+    n = np.uint64(hi - lo)
     for j in range(0, d, 4):
-        r0, q0 = _dim(rows, q, j, start, stop)
-        r1, q1 = _dim(rows, q, j + 1, start, stop)
-        r2, q2 = _dim(rows, q, j + 2, start, stop)
-        r3, q3 = _dim(rows, q, j + 3, start, stop)
+        j0, q0 = _dim(q, j)
+        j1, q1 = _dim(q, j + 1)
+        j2, q2 = _dim(q, j + 2)
+        j3, q3 = _dim(q, j + 3)
         if j == 0:
-            for i in range(n):
-                out[i] = (nrm[i] + shift) + ((r0[i] * q0 + r1[i] * q1) + (r2[i] * q2 + r3[i] * q3))
+            for k in range(n):
+                i = first + k
+                s0 = protos[b, j0, i] * q0 + protos[b, j1, i] * q1
+                s1 = protos[b, j2, i] * q2 + protos[b, j3, i] * q3
+                out[k] = (protos[b, last, i] + shift) + (s0 + s1)
         else:
-            for i in range(n):
-                out[i] += (r0[i] * q0 + r1[i] * q1) + (r2[i] * q2 + r3[i] * q3)
+            for k in range(n):
+                i = first + k
+                s0 = protos[b, j0, i] * q0 + protos[b, j1, i] * q1
+                s1 = protos[b, j2, i] * q2 + protos[b, j3, i] * q3
+                out[k] += s0 + s1
 
 
 @njit(cache=CACHE)
@@ -446,7 +463,7 @@ def _filter_all(protos, q, shift, K, out):  # pragma: no cover - compiled
     B = protos.shape[2]
     for start in range(0, K, B):
         stop = min(start + B, K)
-        _filter_rows(protos[start // B], q, shift, 0, stop - start, out[start:])
+        _filter_rows(protos, start // B, q, shift, 0, stop - start, out[start:])
 
 
 @njit(cache=CACHE, fastmath=FASTMATH)
@@ -541,6 +558,16 @@ def _filtered_candidates(g, K, c, thr, margin, cand, cand_ix, work, flags, n_blo
     return np.int64(kept)
 
 
+@njit(cache=CACHE)
+def _query(u, q):  # pragma: no cover - compiled
+    """Set ``q = fl32(-2 u)`` and return the filter's shift ``fl32(||u||^2)``."""
+    shift = 0.0
+    for j in range(u.shape[0]):
+        q[j] = np.float32(-2.0 * u[j])
+        shift += np.float64(u[j]) * np.float64(u[j])
+    return np.float32(shift)
+
+
 @njit(cache=CACHE, fastmath=FASTMATH)
 def _skc_encode(x, fparams, protos, iparams, fbuf, ibuf, out):  # pragma: no cover - compiled
     """Write the c nearest prototypes into ``out`` (index order; (distance, index) if real).
@@ -548,12 +575,37 @@ def _skc_encode(x, fparams, protos, iparams, fbuf, ibuf, out):  # pragma: no cov
     Returns 0, 1 when the exact fallback pass was needed, -1 for a NaN in ``x`` and -2 for a
     wrong length.
     """
+    K, d = iparams[0], fparams.shape[1]
+    u = fbuf[:d]
+    q, g = _filter_buffers(iparams, protos, d, ibuf)
+    status = _scale_unit(x, fparams, u)
+    if status < 0:
+        return status
+    if iparams[2] < K:  # the filter path (a small K goes straight to the exact pass)
+        _filter_all(protos, q, _query(u, q), K, g)
+    return _skc_select(u, g, protos, iparams, fbuf, ibuf, out)
+
+
+@njit(cache=CACHE)
+def _filter_buffers(iparams, protos, d, ibuf):  # pragma: no cover - compiled
+    """The float32 query ``q`` (d) and filter values ``g`` (K) at the end of ``ibuf``."""
+    K, c, n_sample, cap = iparams[0], iparams[1], iparams[2], iparams[4]
+    n_flags = 8 * ((max(n_sample, protos.shape[2]) + 63) // 64)
+    filt = ibuf[cap + c + n_flags :].view(np.float32)
+    return filt[:d], filt[d : d + K]
+
+
+@njit(cache=CACHE, fastmath=FASTMATH)
+def _skc_select(u, g, protos, iparams, fbuf, ibuf, out):  # pragma: no cover - compiled
+    """The c nearest prototypes to ``u`` into ``out``, given the filter values ``g``.
+
+    Returns 0, or 1 when the exact fallback pass was needed.
+    """
     K, c, n_sample, rank, cap = iparams[0], iparams[1], iparams[2], iparams[3], iparams[4]
     real = iparams[5] != 0
-    d = fparams.shape[1]
+    d = u.shape[0]
     n_block = protos.shape[2]
     n_work = max(n_sample, cap)
-    u = fbuf[:d]
     o = d
     work = fbuf[o : o + n_work]
     o += n_work
@@ -567,19 +619,9 @@ def _skc_encode(x, fparams, protos, iparams, fbuf, ibuf, out):  # pragma: no cov
     tmp_ix = ibuf[cap : cap + c]
     n_flags = 8 * ((max(n_sample, n_block) + 63) // 64)
     flags = ibuf[cap + c : cap + c + n_flags].view(np.uint8)
-    filt = ibuf[cap + c + n_flags :].view(np.float32)
-    q = filt[:d]
-    g = filt[d : d + K]
-    status = _scale_unit(x, fparams, u)
-    if status < 0:
-        return status
+    status = 0
     done = False
     if n_sample < K:
-        shift = 0.0
-        for j in range(d):
-            q[j] = np.float32(-2.0 * u[j])
-            shift += np.float64(u[j]) * np.float64(u[j])
-        _filter_all(protos, q, np.float32(shift), K, g)
         thr = _bracket(g, n_sample, rank, _BISECTIONS)[1]
         margin = _filter_margin(d)
         m = _filtered_candidates(g, K, c, thr, margin, cand, cand_ix, work, flags, n_block)

@@ -210,8 +210,9 @@ class SelectiveKanervaCoder(_PrototypeCoder):
 
     The selection is exact whatever the input; its speed relies on a threshold estimated from
     the first prototypes, and ``fallbacks`` counts the encodings (rare) where that estimate
-    failed and an exact pass over all distances was needed. Memory: 4 d K bytes of prototypes,
-    scratch of a few times c, and K distances touched only by that exact pass.
+    failed and an exact pass over all distances was needed. Memory: 8 d K + 4 K bytes of
+    prototypes (two layouts and their norms), scratch of a few times c plus 4 K bytes of
+    filter values, and K distances touched only by that exact pass.
     """
 
     def __init__(
