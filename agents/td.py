@@ -60,9 +60,11 @@ is raised, so a sweep survives; callers must check ``diverged``.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import functools
+from collections.abc import Callable, Sequence
 
 import numpy as np
+from numba import types
 
 from agents._kernels import _step_one
 from agents._state import EMPTY, Group, TraceGroups, cumulant_array
@@ -82,6 +84,28 @@ _INT64 = np.dtype(np.int64)
 _FLOAT64 = np.dtype(np.float64)
 _NP_FLOAT = np.float64
 _EMPTY = EMPTY
+
+
+@functools.cache
+def _step_entry() -> Callable:
+    """``_step_one`` compiled (or loaded from cache) for the fast path's one signature.
+
+    Calling the entry point of one signature skips numba's per-call type dispatch (about half
+    of a step from Python); the caller passes exactly these types (checked on the fast path).
+    """
+    f64, i64 = types.float64, types.int64
+    return _step_one.compile(
+        (
+            types.Array(f64, 2, "C"),
+            types.Array(f64, 2, "C"),
+            types.Array(f64, 3, "C"),
+            types.Array(i64, 3, "C"),
+            types.Array(i64, 1, "A"),
+            types.Array(f64, 1, "A"),
+            f64,
+            f64,
+        )
+    )
 
 
 class SharedTraceTD:
@@ -264,6 +288,7 @@ class TrueOnlineTD:
             n_features, alpha=alpha, lam=lam, alpha_per_active=alpha_per_active
         )
         self._state = self._core._state
+        self._step = _step_entry()
 
     n_features = property(lambda self: self._core.n_features, doc="Feature vector length.")
     alpha = property(lambda self: self._core.alpha, doc="Step size as given.")
@@ -320,25 +345,29 @@ class TrueOnlineTD:
             cumulant = check_real("cumulant", cumulant)
         if type(gamma) is not float:
             gamma = check_unit("gamma", gamma)
-        # the fast path: a 1-D int64 array, binary or with float64 values of its shape
+        # the fast path: a writeable 1-D int64 array, binary or with float64 values of its
+        # shape, straight into the compiled entry point (no type dispatch)
         if (
             type(indices) is np.ndarray
             and indices.dtype is _INT64
             and indices.ndim == 1
+            and indices.flags.writeable
             and (
                 (values is None and state.binary)
                 or (
                     type(values) is np.ndarray
                     and values.dtype is _FLOAT64
                     and values.shape == indices.shape
+                    and values.flags.writeable
                     and state.binary is False
                 )
             )
         ):
             idx, val = indices, _EMPTY if values is None else values
+            pred = self._step(state.rec, state.hist, state.st, state.it, idx, val, cumulant, gamma)
         else:
             idx, val = state.features(indices, values)
-        pred = _step_one(state.rec, state.hist, state.st, state.it, idx, val, cumulant, gamma)
+            pred = _step_one(state.rec, state.hist, state.st, state.it, idx, val, cumulant, gamma)
         if pred != pred:  # diverged, or refused: the state says which
             return state.retry_one(idx, val, cumulant, gamma)
         return pred

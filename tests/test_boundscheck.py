@@ -18,6 +18,7 @@ KERNEL_SUITES = {
         "tests/test_representations/test_tiles3_api.py",
         "tests/test_representations/test_kanerva.py",
         "tests/test_representations/test_selective_kanerva.py",
+        "tests/test_representations/test_skc_filter.py",
         "tests/test_representations/test_properties.py",
     ),
     "agents": (
