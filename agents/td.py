@@ -345,20 +345,19 @@ class TrueOnlineTD:
             cumulant = check_real("cumulant", cumulant)
         if type(gamma) is not float:
             gamma = check_unit("gamma", gamma)
-        # the fast path: a writeable 1-D int64 array, binary or with float64 values of its
-        # shape, straight into the compiled entry point (no type dispatch)
+        # the fast path: a 1-D int64 array, binary or with float64 values of its shape,
+        # straight into the compiled entry point (no type dispatch; it only reads them, so
+        # read-only arrays are fine)
         if (
             type(indices) is np.ndarray
             and indices.dtype is _INT64
             and indices.ndim == 1
-            and indices.flags.writeable
             and (
                 (values is None and state.binary)
                 or (
                     type(values) is np.ndarray
                     and values.dtype is _FLOAT64
                     and values.shape == indices.shape
-                    and values.flags.writeable
                     and state.binary is False
                 )
             )
