@@ -37,6 +37,8 @@ QUICK_N_FEATURES: tuple[int, ...] = (10**3, 10**5)
 ACTIVE: tuple[int, ...] = (32, 200)
 TARGET_US = 3.0
 """DESIGN.md: a learner step at 10^6 features with 32 active takes at most 3 us."""
+OVER_RUN = 1.5
+"""Issue 17: that step within 1.5x of the compiled ``run``'s time per step (a ratio)."""
 
 
 @numba.njit(cache=CACHE)
@@ -165,7 +167,14 @@ def run(quick: bool = False, seed: int = 0) -> dict:
     target = {"n_features": 10**6, "active": 32, "limit_us": TARGET_US}
     if at_target:
         median = at_target[0]["sparse step"]["median_us"]
-        target |= {"median_us": median, "meets": bool(median <= TARGET_US)}
+        run_us = at_target[0]["sparse run"]["median_us"]
+        target |= {
+            "median_us": median,
+            "meets": bool(median <= TARGET_US),
+            "run_us": run_us,
+            "over_run": median / run_us,
+            "over_run_limit": OVER_RUN,
+        }
     flat = {}
     for m in ACTIVE:
         mine = [r for r in rows if r["active"] == m]
@@ -199,7 +208,9 @@ def report(result: dict) -> str:
         verdict = "meets" if t["meets"] else "MISSES"
         lines.append(
             f"target: step at {t['n_features']:,} features, {t['active']} active "
-            f"<= {t['limit_us']} us: median {t['median_us']:.2f} us ({verdict})"
+            f"<= {t['limit_us']} us: median {t['median_us']:.2f} us ({verdict}); "
+            f"{t['over_run']:.2f}x the compiled run per step ({t['run_us']:.2f} us, "
+            f"goal <= {t['over_run_limit']}x)"
         )
     ratios = ", ".join(
         f"{m} active x{v:.2f}" for m, v in result["sparse_run_ratio_largest_to_smallest"].items()

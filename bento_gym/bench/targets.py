@@ -69,6 +69,9 @@ def evaluate(result: dict) -> list[dict]:
     if "median_us" in learner:
         what = f"learner step, {learner['n_features']:.0e} features, {learner['active']} active, us"
         out.append(_target(what, learner["median_us"], learner["limit_us"], False))
+        if "over_run" in learner:
+            what = f"learner step / compiled run per step, {learner['n_features']:.0e} features"
+            out.append(_target(what, learner["over_run"], learner["over_run_limit"], False))
     simulation = result.get("simulation")
     if simulation is not None:
         out.append(

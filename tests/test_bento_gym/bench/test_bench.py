@@ -443,3 +443,13 @@ def test_targets_compare_each_measurement_with_its_goal():
     }  # no learner median (a quick run), no peer result, no goal: those targets are left out
     text = targets.report(targets.evaluate(result))
     assert "MISSED" in text and "(goal <= 3)" in text and "(goal >= 3)" in text
+
+
+def test_learner_targets_check_the_step_and_its_ratio_to_the_compiled_run():
+    learner = {"n_features": 10**6, "active": 32, "limit_us": 3.0, "median_us": 2.0}
+    result = {"learner": {"target": learner | {"over_run": 1.6, "over_run_limit": 1.5}}}
+    met = {t["target"]: t["met"] for t in targets.evaluate(result)}
+    assert met == {
+        "learner step, 1e+06 features, 32 active, us": True,
+        "learner step / compiled run per step, 1e+06 features": False,
+    }

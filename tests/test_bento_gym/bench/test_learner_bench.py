@@ -37,9 +37,13 @@ def test_report_lists_every_row_and_the_target():
             "limit_us": 3.0,
             "median_us": 1.0,
             "meets": True,
+            "run_us": 0.5,
+            "over_run": 2.0,
+            "over_run_limit": 1.5,
         },
         "sparse_run_ratio_largest_to_smallest": {"32": 1.0},
         "max_abs_diff_sparse_vs_dense": 1e-12,
     }
     text = bench.report(result)
     assert "1,000,000" in text and "(meets)" in text and len(text.splitlines()) == 2 + 2 + 3
+    assert "2.00x the compiled run per step (0.50 us, goal <= 1.5x)" in text
