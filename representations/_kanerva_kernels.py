@@ -408,7 +408,8 @@ def _filter_margin(d):  # pragma: no cover - compiled
     absolute sum ``4 d``; rounding ``||p||^2``, ``||u||^2`` and ``q`` to float32 by ``d u``,
     ``d u`` and ``2 d u``; the reference sum of ``d`` rounded squares of rounded differences
     by ``gamma(d + 2) d``. Underflow adds at most ``2 ** -126`` per operation. The result is
-    doubled for slack (it still admits only a handful of extra candidates).
+    doubled for slack, which also covers the float64 sums behind the norms and ``||u||^2``
+    (errors below ``d ** 2 * 2 ** -53``); it still admits only a handful of extra candidates.
     """
     gamma = (d + 2) * _U32 / (1.0 - (d + 2) * _U32)
     return 2.0 * (gamma * 5.0 * d + 4.0 * _U32 * d + (3 * d + 4) * 2.0**-126)
