@@ -1,0 +1,124 @@
+"""One compiled call per online step: selective Kanerva encode, then a true online TD update.
+
+``representations`` and ``agents`` never import each other; ``bento_gym`` may import both, so
+the fused kernel lives here. :class:`OnlineSKC` encodes an observation with a
+:class:`representations.SelectiveKanervaCoder` and learns from it with an
+:class:`agents.TrueOnlineTD` in one numba call, through the entry point compiled for its one
+signature (no per-call type dispatch, one call instead of two). Its predictions, the
+learner's state and the coder's ``fallbacks`` are those of ``coder.features`` followed by
+``learner.step``.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable
+
+import numpy as np
+from numba import njit, types
+
+from agents import TrueOnlineTD
+from agents._kernels import _step_one
+from agents._state import EMPTY
+from agents._validation import check_real, check_unit
+from bento_gym.jit import CACHE
+from representations import SelectiveKanervaCoder
+from representations._kanerva_kernels import _skc_encode
+from representations._validation import as_observation, raise_status
+from representations.kanerva import _skc_signature
+
+__all__ = ["OnlineSKC"]
+
+
+@njit(cache=CACHE)
+def _skc_td_step(
+    x, fparams, protos, iparams, fbuf, ibuf, out, rec, hist, st, it, val, c, gamma
+):  # pragma: no cover - compiled
+    """Encode ``x`` into ``out``, then one learner step on it: ``(prediction, status)``.
+
+    ``status`` is the encoder's (negative: refused, nothing learned); the prediction is NaN
+    also when the learner refused the step (see ``agents._kernels._step_one``).
+    """
+    status = _skc_encode(x, fparams, protos, iparams, fbuf, ibuf, out)
+    if status < 0:
+        return np.nan, status
+    return _step_one(rec, hist, st, it, out, val, c, gamma), status
+
+
+@functools.cache
+def _entry(precision: str) -> Callable:
+    """``_skc_td_step`` compiled (or loaded from cache) for a coder of ``precision``."""
+    f64, i64 = types.float64, types.int64
+    learner = (
+        types.Array(f64, 2, "C"),
+        types.Array(f64, 2, "C"),
+        types.Array(f64, 3, "C"),
+        types.Array(i64, 3, "C"),
+        types.Array(f64, 1, "A"),
+        f64,
+        f64,
+    )
+    return _skc_td_step.compile(_skc_signature(precision) + learner)
+
+
+class OnlineSKC:
+    """A selective Kanerva coder and a true online TD(lambda) learner stepped as one call.
+
+    Args:
+        coder: The coder (binary or real-valued).
+        learner: The learner, with ``n_features`` equal to the coder's.
+    """
+
+    def __init__(self, coder: SelectiveKanervaCoder, learner: TrueOnlineTD) -> None:
+        if not isinstance(coder, SelectiveKanervaCoder):
+            raise TypeError(f"coder must be a SelectiveKanervaCoder, got {type(coder).__name__}")
+        if not isinstance(learner, TrueOnlineTD):
+            raise TypeError(f"learner must be a TrueOnlineTD, got {type(learner).__name__}")
+        if learner.n_features != coder.n_features:
+            raise ValueError(
+                f"learner.n_features must equal coder.n_features ({coder.n_features}), "
+                f"got {learner.n_features}"
+            )
+        self.coder = coder
+        self.learner = learner
+        self._out = coder.out_buffer()
+        self._values = coder.values if coder.real_valued else EMPTY
+        self._step = _entry(coder.precision)
+
+    @property
+    def indices(self) -> np.ndarray:
+        """The active indices of the last observation (a view, overwritten by the next)."""
+        return self._out
+
+    def start(self, x: np.ndarray) -> float:
+        """Encode a first observation and enter it (clearing the trace); its prediction."""
+        return self.learner.start(*self.coder.features(x, self._out))
+
+    def step(self, x: np.ndarray, cumulant: float, gamma: float) -> float:
+        """Encode the next observation and learn from the transition into it.
+
+        Args:
+            x: The next observation, shape (d,).
+            cumulant: Received on entering it.
+            gamma: Its continuation in [0, 1].
+
+        Returns:
+            Its prediction under the updated weights (NaN once the learner diverged).
+        """
+        coder = self.coder
+        x = as_observation(x, coder.n_dims)
+        if type(cumulant) is not float:
+            cumulant = check_real("cumulant", cumulant)
+        if type(gamma) is not float:
+            gamma = check_unit("gamma", gamma)
+        state = self.learner._state
+        pred, status = self._step(
+            x, coder._fparams, coder._protos, coder._iparams, coder._fbuf, coder._ibuf,
+            self._out, state.rec, state.hist, state.st, state.it, self._values, cumulant, gamma,
+        )  # fmt: skip
+        if status < 0:
+            raise_status(status, x, coder.n_dims)
+        coder.fallbacks += status
+        if pred != pred:  # diverged, or refused: the state says which
+            return state.retry_one(self._out, self._values, cumulant, gamma)
+        return pred
