@@ -11,25 +11,33 @@ ranks identically.
 Selection of the ``c`` nearest (ties broken by the lower prototype index) is exact and
 allocation-free:
 
-1. A threshold is estimated from the first ``S`` prototypes (uniform random, so a fair sample):
-   a value at or a little above the ``r``-th smallest sample distance (a few bisection steps),
-   ``r`` a few standard deviations above the expected number of sample prototypes among the
-   ``c`` nearest.
-2. One fused pass collects every prototype with distance <= threshold as a candidate.
-3. If at least ``c`` and at most ``cap`` prototypes qualified, the ``c``-th candidate distance
-   is found exactly (bisection to a narrow bracket, then quickselect inside it); otherwise
-   (rare) an exact quickselect over all ``K`` distances is used. Either way the result is
-   identical; only the speed differs. Ties at the ``c``-th distance go to the lower indices.
+1. A cheap filter value ``g_i = ||p_i||^2 + ||u||^2 - 2 p_i . u`` is computed for every
+   prototype in float32 (vectorised over prototypes, fused multiply-adds allowed), with a
+   proven bound ``|g_i - D_i| <= E`` against the reference distance ``D_i``
+   (``_filter_margin``).
+2. A threshold is estimated from the first ``S`` filter values (uniform random prototypes, so
+   a fair sample): a value at or a little above the ``r``-th smallest (a few bisection
+   steps), ``r`` a few standard deviations above the expected number of sample prototypes
+   among the ``c`` nearest; every prototype under it is collected as a candidate.
+3. With ``gamma`` the c-th smallest candidate filter value, every prototype among the c
+   nearest has ``g_i <= gamma + 2 E`` (at least c prototypes have ``D <= gamma + E``), so
+   only those are kept. If exactly c remain (the usual case) they are the c nearest with no
+   tie at the c-th; otherwise their exact distances are computed in the reference order and
+   the ``c``-th is selected exactly among them. If the estimate failed (rare), an exact
+   quickselect over all ``K`` distances is used. Either way the result is identical; only the
+   speed differs. Ties at the ``c``-th distance go to the lower indices.
 
 Scratch layouts (allocated once by the coder):
 
+- ``protos`` float32 (n_blocks, 2 d + 1, B): per block, one row per dimension, the squared
+  norms, then the block's prototypes one after the other (for gathering candidates).
 - ``fparams`` float64 (2, d): rows ``low`` and ``1 / (high - low)``.
 - ``iparams`` int64: ``[K, c, S, r, cap, real_valued]`` (few arguments: numba's call overhead
   grows with each one).
-- ``fbuf`` float64 or float32: ``[u (d) | block (B) | sample (S) | work (max(S, cap)) |
-  cand (cap) | dist (c) | tmp (c) | full (K)]``, ``full`` holding all distances on the exact
-  path only; ``ibuf`` int64: ``[cand_index (cap) | tmp (c) | flags]``, ``flags`` viewed as
-  ``max(S, B)`` bytes (rounded up to 8) for the candidate search.
+- ``fbuf`` float64 or float32: ``[u (d) | work (max(S, cap)) | cand (cap) | dist (c) |
+  tmp (c) | full (K)]``, ``full`` holding all distances on the exact path only; ``ibuf``
+  int64: ``[cand_index (cap) | tmp (c) | flags | q (d) and g (K) as float32]``, ``flags``
+  viewed as ``max(S, B)`` bytes (rounded up to 64) for the candidate search.
 """
 
 from __future__ import annotations
@@ -39,7 +47,7 @@ from numba import njit
 from numba.cpython.unsafe.numbers import trailing_zeros
 
 from ._scaling import _clip_scaled
-from .config import CACHE, FASTMATH
+from .config import CACHE, FASTMATH, FILTER_FASTMATH
 
 __all__ = ["_kanerva_batch", "_kanerva_encode", "_skc_batch", "_skc_encode"]
 
@@ -310,37 +318,54 @@ def _kth_smallest(a, n, rank, work):  # pragma: no cover - compiled
     return _quickselect(work, np.int64(m), rank - below - 1)
 
 
+_PACK = np.uint64(0x0102040810204080)
+"""Times eight 0/1 bytes in a little-endian word, its top byte holds them as eight bits."""
+
+
+@njit(cache=CACHE)
+def _popcount(x):  # pragma: no cover - compiled
+    """Number of set bits of the uint64 ``x`` (SWAR)."""
+    x = x - ((x >> np.uint64(1)) & np.uint64(0x5555555555555555))
+    x = (x & np.uint64(0x3333333333333333)) + ((x >> np.uint64(2)) & np.uint64(0x3333333333333333))
+    x = (x + (x >> np.uint64(4))) & np.uint64(0x0F0F0F0F0F0F0F0F)
+    return np.int64((x * np.uint64(0x0101010101010101)) >> np.uint64(56))
+
+
 @njit(cache=CACHE, fastmath=FASTMATH)
 def _collect(dist, n, first, thr, cand, cand_ix, m, flags):  # pragma: no cover - compiled
     """Append ``dist[i] <= thr`` (index ``first + i``) to the candidates from position m.
 
     A vectorised pass writes one byte per entry (1 for a hit) into ``flags`` (uint8, at least
-    ``n`` rounded up to 8), then the hits are found eight bytes at a time (a set bit per hit)
-    and only they are written: a few percent of the entries qualify, so this costs about a
-    third of writing every entry branchlessly. Candidates stay in ascending index order.
-    Returns the new count, or -1 when the buffers might not hold all ``n`` (the caller then
-    falls back).
+    ``n`` rounded up to 64); each 64 bytes are packed into one bit mask (a multiply per eight
+    bytes) and only the set bits are visited: a few percent of the entries qualify, and one
+    mask per 64 entries keeps the mispredicted loop exits few. Candidates stay in ascending
+    index order. Returns the new count, or -1 when the buffers might not hold all ``n`` (the
+    caller then falls back).
     """
     if m < 0 or m + n > cand.shape[0]:
         return -1
-    n_words = (n + 7) // 8
+    n_masks = (n + 63) // 64
     for i in range(n):
         flags[i] = dist[i] <= thr
-    for i in range(n, n_words * 8):
+    for i in range(n, n_masks * 64):
         flags[i] = 0
-    words = flags[: n_words * 8].view(np.uint64)
-    # An unsigned position spares numba's negative-index wraparound code.
+    words = flags[: n_masks * 64].view(np.uint64)
+    # Unsigned positions spare numba's negative-index wraparound code.
     pos = np.uint64(m)
     one = np.uint64(1)
-    three = np.uint64(3)
-    for w in range(n_words):
-        word = words[w]
-        while word != 0:
-            i = w * 8 + np.int64(trailing_zeros(word) >> three)
+    top = np.uint64(56)
+    for w in range(n_masks):
+        mask = np.uint64(0)
+        for k in range(8):
+            mask |= ((words[8 * w + k] * _PACK) >> top) << np.uint64(8 * k)
+        base = w * 64
+        # A counted loop: its exit is mispredicted once per mask, not once per hit.
+        for _ in range(_popcount(mask)):
+            i = base + np.int64(trailing_zeros(mask))
             cand[pos] = dist[i]
             cand_ix[pos] = first + i
             pos += one
-            word &= word - one
+            mask &= mask - one
     return np.int64(pos)
 
 
@@ -368,6 +393,182 @@ def _emit(dist, index, m, c, kth, out_idx, out_d):  # pragma: no cover - compile
         k += np.uint64((di < kth) | tie)
 
 
+_U32 = 2.0**-24
+"""Unit roundoff of float32."""
+
+
+@njit(cache=CACHE)
+def _filter_margin(d):  # pragma: no cover - compiled
+    """A bound ``E`` on ``|g_i - D_i|`` for every prototype ``i`` (see ``_skc_encode``).
+
+    ``g_i = fl(||p_i||^2 + ||u||^2 + sum_j p_ij q_j)`` (float32, ``q_j = fl(-2 u_j)``, products
+    fused or not) against the reference distance ``D_i``, all in the unit cube (so
+    ``||p_i||^2, ||u||^2, D <= d`` and ``sum_j |p_ij q_j| <= 2 d``). With ``gamma(n) = n u /
+    (1 - n u)``: summing the ``d + 2`` terms errs by at most ``gamma(d + 2)`` times their
+    absolute sum ``4 d``; rounding ``||p||^2``, ``||u||^2`` and ``q`` to float32 by ``d u``,
+    ``d u`` and ``2 d u``; the reference sum of ``d`` rounded squares of rounded differences
+    by ``gamma(d + 2) d``. Underflow adds at most ``2 ** -126`` per operation. The result is
+    doubled for slack, which also covers the float64 sums behind the norms and ``||u||^2``
+    (errors below ``d ** 2 * 2 ** -53``); it still admits only a handful of extra candidates.
+    """
+    gamma = (d + 2) * _U32 / (1.0 - (d + 2) * _U32)
+    return 2.0 * (gamma * 5.0 * d + 4.0 * _U32 * d + (3 * d + 4) * 2.0**-126)
+
+
+@njit(cache=CACHE)
+def _dim(q, j):  # pragma: no cover - compiled
+    """Row ``j`` of a block and ``q[j]``, or (past the last dimension) the norm row and 0."""
+    d = q.shape[0]
+    if j < d:
+        return np.uint64(j), q[j]
+    return np.uint64(d), np.float32(0.0)
+
+
+@njit(cache=CACHE, fastmath=FILTER_FASTMATH)
+def _filter_rows(protos, b, q, shift, lo, hi, out):  # pragma: no cover - compiled
+    """``out[i - lo] = protos[b, d, i] + shift + sum_j protos[b, j, i] * q[j]`` in float32.
+
+    Block ``b`` of the prototypes (2 d + 1, B) holds the squared norms in row ``d``. Four
+    dimensions per pass, summed pairwise (short dependency chains; the error bound of
+    ``_filter_margin`` holds for any order and for fused multiply-adds, which
+    ``FILTER_FASTMATH`` allows); a last pass short of four adds exact zeros. The block is
+    indexed directly (no array views: each costs reference counting per call).
+    """
+    d = q.shape[0]
+    # Unsigned positions: no negative-index wraparound code, which would block vectorising.
+    first = np.uint64(lo)
+    last = np.uint64(d)
+    n = np.uint64(hi - lo)
+    for j in range(0, d, 4):
+        j0, q0 = _dim(q, j)
+        j1, q1 = _dim(q, j + 1)
+        j2, q2 = _dim(q, j + 2)
+        j3, q3 = _dim(q, j + 3)
+        if j == 0:
+            for k in range(n):
+                i = first + k
+                s0 = protos[b, j0, i] * q0 + protos[b, j1, i] * q1
+                s1 = protos[b, j2, i] * q2 + protos[b, j3, i] * q3
+                out[k] = (protos[b, last, i] + shift) + (s0 + s1)
+        else:
+            for k in range(n):
+                i = first + k
+                s0 = protos[b, j0, i] * q0 + protos[b, j1, i] * q1
+                s1 = protos[b, j2, i] * q2 + protos[b, j3, i] * q3
+                out[k] += s0 + s1
+
+
+@njit(cache=CACHE)
+def _filter_all(protos, q, shift, K, out):  # pragma: no cover - compiled
+    """The filter values (see ``_filter_rows``) of all ``K`` prototypes into ``out[:K]``."""
+    B = protos.shape[2]
+    for start in range(0, K, B):
+        stop = min(start + B, K)
+        _filter_rows(protos, start // B, q, shift, 0, stop - start, out[start:])
+
+
+@njit(cache=CACHE, fastmath=FASTMATH)
+def _exact_dists(protos, u, index, m, out):  # pragma: no cover - compiled
+    """``out[k]`` = squared distance to prototype ``index[k]``, as ``_sqdist_rows`` sums it.
+
+    Reads the prototype-major copy in each block (rows ``d + 1`` on): one cache line or two
+    per prototype instead of one per dimension.
+    """
+    rows, B = protos.shape[1], protos.shape[2]
+    d = u.shape[0]
+    flat = protos.reshape(protos.size)
+    zero = out.dtype.type(0.0)
+    k = 0
+    # Four candidates at a time: independent sums overlap (each keeps its order).
+    while k < m:
+        o0 = _row_offset(index[k], rows, B, d)
+        o1 = _row_offset(index[min(k + 1, m - 1)], rows, B, d)
+        o2 = _row_offset(index[min(k + 2, m - 1)], rows, B, d)
+        o3 = _row_offset(index[min(k + 3, m - 1)], rows, B, d)
+        a0, a1, a2, a3 = zero, zero, zero, zero
+        for j in range(d):
+            uj = u[j]
+            e0 = flat[o0 + j] - uj
+            e1 = flat[o1 + j] - uj
+            e2 = flat[o2 + j] - uj
+            e3 = flat[o3 + j] - uj
+            a0 += e0 * e0
+            a1 += e1 * e1
+            a2 += e2 * e2
+            a3 += e3 * e3
+        out[k] = a0
+        if k + 3 < m:
+            out[k + 1] = a1
+            out[k + 2] = a2
+            out[k + 3] = a3
+        else:
+            if k + 1 < m:
+                out[k + 1] = a1
+            if k + 2 < m:
+                out[k + 2] = a2
+        k += 4
+
+
+@njit(cache=CACHE)
+def _row_offset(i, rows, B, d):  # pragma: no cover - compiled
+    """Offset of prototype ``i``'s prototype-major copy in the flattened blocked array."""
+    b = i // B
+    return (b * rows + d + 1) * B + (i - b * B) * d
+
+
+@njit(cache=CACHE)
+def _round_up32(v):  # pragma: no cover - compiled
+    """The smallest float32 >= the float64 ``v``."""
+    r = np.float32(v)
+    if np.float64(r) < v:
+        r = np.nextafter(r, np.float32(np.inf))
+    return r
+
+
+@njit(cache=CACHE)
+def _filtered_candidates(g, K, c, thr, margin, cand, cand_ix, work, flags, n_block):
+    # pragma: no cover - compiled
+    """The prototypes that can be among the c nearest, from their filter values ``g``.
+
+    Collects ``g_i <= thr`` into ``(cand, cand_ix)`` (index order), takes the c-th smallest
+    ``gamma`` of them and keeps those with ``g_i <= gamma + 2 margin`` (collecting again from
+    ``g`` when that limit exceeds ``thr``). Returns their count (>= c), or -1 when the
+    buffers did not suffice or fewer than c qualified (the caller then falls back).
+    """
+    m = 0
+    for start in range(0, K, n_block):
+        stop = min(start + n_block, K)
+        m = _collect(g[start:stop], stop - start, start, thr, cand, cand_ix, m, flags)
+        if m < 0:
+            return -1
+    if m < c:
+        return -1
+    gamma = _kth_smallest(cand, m, c, work)
+    limit = _round_up32(np.float64(gamma) + 2.0 * margin)
+    if limit > thr:  # rare: a prototype outside the first collection may still qualify
+        m = 0
+        for start in range(0, K, n_block):
+            stop = min(start + n_block, K)
+            m = _collect(g[start:stop], stop - start, start, limit, cand, cand_ix, m, flags)
+            if m < 0:
+                return -1
+    kept = np.uint64(0)
+    for i in range(m):
+        cand_ix[kept] = cand_ix[i]
+        kept += np.uint64(cand[i] <= limit)
+    return np.int64(kept)
+
+
+@njit(cache=CACHE)
+def _query(u, q):  # pragma: no cover - compiled
+    """Set ``q = fl32(-2 u)`` and return the filter's shift ``fl32(||u||^2)``."""
+    shift = 0.0
+    for j in range(u.shape[0]):
+        q[j] = np.float32(-2.0 * u[j])
+        shift += np.float64(u[j]) * np.float64(u[j])
+    return np.float32(shift)
+
+
 @njit(cache=CACHE, fastmath=FASTMATH)
 def _skc_encode(x, fparams, protos, iparams, fbuf, ibuf, out):  # pragma: no cover - compiled
     """Write the c nearest prototypes into ``out`` (index order; (distance, index) if real).
@@ -375,17 +576,38 @@ def _skc_encode(x, fparams, protos, iparams, fbuf, ibuf, out):  # pragma: no cov
     Returns 0, 1 when the exact fallback pass was needed, -1 for a NaN in ``x`` and -2 for a
     wrong length.
     """
+    K, d = iparams[0], fparams.shape[1]
+    u = fbuf[:d]
+    q, g = _filter_buffers(iparams, protos, d, ibuf)
+    status = _scale_unit(x, fparams, u)
+    if status < 0:
+        return status
+    if iparams[2] < K:  # the filter path (a small K goes straight to the exact pass)
+        _filter_all(protos, q, _query(u, q), K, g)
+    return _skc_select(u, g, protos, iparams, fbuf, ibuf, out)
+
+
+@njit(cache=CACHE)
+def _filter_buffers(iparams, protos, d, ibuf):  # pragma: no cover - compiled
+    """The float32 query ``q`` (d) and filter values ``g`` (K) at the end of ``ibuf``."""
+    K, c, n_sample, cap = iparams[0], iparams[1], iparams[2], iparams[4]
+    n_flags = 8 * ((max(n_sample, protos.shape[2]) + 63) // 64)
+    filt = ibuf[cap + c + n_flags :].view(np.float32)
+    return filt[:d], filt[d : d + K]
+
+
+@njit(cache=CACHE, fastmath=FASTMATH)
+def _skc_select(u, g, protos, iparams, fbuf, ibuf, out):  # pragma: no cover - compiled
+    """The c nearest prototypes to ``u`` into ``out``, given the filter values ``g``.
+
+    Returns 0, or 1 when the exact fallback pass was needed.
+    """
     K, c, n_sample, rank, cap = iparams[0], iparams[1], iparams[2], iparams[3], iparams[4]
     real = iparams[5] != 0
-    d = fparams.shape[1]
+    d = u.shape[0]
     n_block = protos.shape[2]
     n_work = max(n_sample, cap)
-    u = fbuf[:d]
     o = d
-    block = fbuf[o : o + n_block]
-    o += n_block
-    sample = fbuf[o : o + n_sample]
-    o += n_sample
     work = fbuf[o : o + n_work]
     o += n_work
     cand = fbuf[o : o + cap]
@@ -396,22 +618,19 @@ def _skc_encode(x, fparams, protos, iparams, fbuf, ibuf, out):  # pragma: no cov
     full = fbuf[o : o + K]
     cand_ix = ibuf[:cap]
     tmp_ix = ibuf[cap : cap + c]
-    flags = ibuf[cap + c :].view(np.uint8)
-    status = _scale_unit(x, fparams, u)
-    if status < 0:
-        return status
+    n_flags = 8 * ((max(n_sample, n_block) + 63) // 64)
+    flags = ibuf[cap + c : cap + c + n_flags].view(np.uint8)
+    status = 0
     done = False
     if n_sample < K:
-        _sqdist_block(protos, u, 0, n_sample, sample)
-        thr = _bracket(sample, n_sample, rank, _BISECTIONS)[1]
-        m = _collect(sample, n_sample, 0, thr, cand, cand_ix, 0, flags)
-        start = n_sample
-        while start < K and m >= 0:
-            stop = min((start // n_block + 1) * n_block, K)  # up to the next storage block
-            _sqdist_block(protos, u, start, stop, block)
-            m = _collect(block, stop - start, start, thr, cand, cand_ix, m, flags)
-            start = stop
-        if m >= c:
+        thr = _bracket(g, n_sample, rank, _BISECTIONS)[1]
+        margin = _filter_margin(d)
+        m = _filtered_candidates(g, K, c, thr, margin, cand, cand_ix, work, flags, n_block)
+        if m == c and not real:  # the c nearest, no tie at the c-th: no distance needed
+            out[:c] = cand_ix[:c]
+            done = True
+        elif m >= c:
+            _exact_dists(protos, u, cand_ix, m, cand)
             kth = _kth_smallest(cand, m, c, work)
             _emit(cand, cand_ix, m, c, kth, out, dist)
             done = True
