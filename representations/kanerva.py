@@ -108,6 +108,24 @@ class _PrototypeCoder:
         rows = self._protos[:, :d].transpose(0, 2, 1).reshape(n_blocks * B, d)
         return rows[: self.n_features].copy()
 
+    @prototypes.setter
+    def prototypes(self, prototypes: np.ndarray) -> None:
+        """Replace the prototypes with a (K, d) matrix of points in the unit cube.
+
+        For constructing ties or chosen layouts; values are stored as float32.
+
+        Raises:
+            ValueError: The shape is not (n_features, n_dims), or a value is not in [0, 1].
+        """
+        array = np.asarray(prototypes, dtype=np.float32)
+        if array.shape != (self.n_features, self.n_dims):
+            raise ValueError(
+                f"prototypes must have shape ({self.n_features}, {self.n_dims}), got {array.shape}"
+            )
+        if not (np.isfinite(array).all() and (array >= 0).all() and (array <= 1).all()):
+            raise ValueError("prototypes must lie in the unit cube [0, 1]")
+        self._set_prototypes(np.ascontiguousarray(array))
+
     def scale(self, x: np.ndarray) -> np.ndarray:
         """The unit-cube point that ``x`` (d,) or a batch (T, d) is compared with."""
         u = (np.asarray(x, dtype=np.float64) - self.low) * self._fparams[1]

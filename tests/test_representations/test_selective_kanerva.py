@@ -59,7 +59,7 @@ def test_float32_ranking_agrees_with_float64_except_near_ties():
 
 def _with_prototypes(coder, prototypes):
     """Replace a coder's prototypes (K, d) to construct ties and unrepresentative samples."""
-    coder._set_prototypes(np.asarray(prototypes, dtype=np.float32))
+    coder.prototypes = prototypes
     return coder
 
 
@@ -181,3 +181,15 @@ def test_lists_and_strided_vectors_encode_like_contiguous_arrays():
     assert np.array_equal(coder.encode([0.2, 0.5, 0.7]), expected)
     with pytest.raises(ValueError, match="x must have shape"):
         coder.encode(np.zeros(2))
+
+
+def test_prototypes_can_be_set_through_the_public_property():
+    coder = SelectiveKanervaCoder(np.zeros(2), np.ones(2), 4, 0.5, 0)
+    chosen = np.array([[0.0, 0.0], [1.0, 1.0], [0.5, 0.5], [0.25, 0.75]])
+    coder.prototypes = chosen
+    np.testing.assert_array_equal(coder.prototypes, chosen.astype(np.float32))
+    np.testing.assert_array_equal(np.sort(coder.encode(np.array([0.1, 0.1]))), [0, 2])
+    with pytest.raises(ValueError, match=r"prototypes must have shape \(4, 2\)"):
+        coder.prototypes = chosen[:3]
+    with pytest.raises(ValueError, match="unit cube"):
+        coder.prototypes = chosen + 1.0

@@ -68,7 +68,7 @@ def test_near_ties_at_the_cth_distance_rank_like_the_reference(precision, real_v
         np.zeros(d), np.ones(d), K, eta, 0, real_valued=real_valued, precision=precision
     )
     prototypes = _shell_prototypes(K, d, coder.c, u, seed=4)
-    coder._set_prototypes(prototypes)
+    coder.prototypes = prototypes
     exact = squared_distances(prototypes, u, DTYPES[precision])
     boundary = np.sort(exact)[coder.c - 1]
     assert np.sum(np.abs(exact - boundary) <= 2 * _filter_margin(d)) > 100  # adversarial
