@@ -43,7 +43,8 @@ def _verify(name: str) -> int:
         f"model {dataset.model_version}): re-simulating {len(dataset.streams)} streams"
     )
     failed = 0
-    for result in verify(name):
+    for stream in dataset.streams:  # one at a time, so each line prints when it is known
+        [result] = verify(name, seeds=[stream.seed])
         what = f"stream seed {result.seed} ({result.trials} trials)"
         if result.reproduced:
             print(f"{what}: reproduced bit for bit")
