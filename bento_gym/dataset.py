@@ -140,10 +140,9 @@ def first_difference(expected: pd.DataFrame, actual: pd.DataFrame) -> str | None
             first = (int(hits[0]), column)
     if first is not None:
         row, column = first
-        return (
-            f"row {row} (time {expected['time'].iloc[row]!r} s), column {column!r}: "
-            f"{expected[column].iloc[row]!r} != {actual[column].iloc[row]!r}"
-        )
+        time = float(expected["time"].iloc[row])
+        want, got = (_plain(df[column].iloc[row]) for df in (expected, actual))
+        return f"row {row} (time {time!r} s), column {column!r}: {want!r} != {got!r}"
     if len(expected) != len(actual):
         return f"{len(expected)} rows != {len(actual)} rows (equal up to row {rows - 1})"
     for key in _ATTRS:
@@ -166,6 +165,11 @@ def _write_canonical(df: pd.DataFrame, path: Path) -> None:
         use_dictionary=True,
         write_statistics=False,
     )
+
+
+def _plain(value: Any) -> Any:
+    """A numpy scalar as the Python number it holds (for messages)."""
+    return value.item() if isinstance(value, np.generic) else value
 
 
 def _dataset_checksum(content_hashes: Sequence[str]) -> str:
