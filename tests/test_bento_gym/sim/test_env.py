@@ -127,3 +127,40 @@ def test_env_pickles_with_its_arguments():
     a, _ = env.reset(seed=9)
     b, _ = clone.reset(seed=9)
     np.testing.assert_array_equal(a, b)
+
+
+def test_fused_step_path_matches_the_sensor_model_and_numpy():
+    """The step's kernels against ServoSensors.read and plain NumPy, bit for bit."""
+    import copy
+
+    from bento_gym.arm import SERVOS
+    from bento_gym.operator import SortingOperator
+    from bento_gym.sensors import ServoSensors
+
+    env = SortingEnv(sensors="12d", n_trials=1)
+    obs, info = env.reset(seed=5)
+    m = env.model
+    reference = ServoSensors(SERVOS, m.actuator_forcerange[:, 1].copy(), env.dt)
+    reference.state[:] = env._sensors.state
+    select = [SIGNALS.index(s) for s in SENSOR_SUBSETS["12d"]]
+    low, high = env.observation_space.low, env.observation_space.high
+    centre = m.actuator_ctrlrange.mean(axis=1)
+    half = 0.5 * (m.actuator_ctrlrange[:, 1] - m.actuator_ctrlrange[:, 0])
+    operator, rng = SortingOperator(seed=5), np.random.default_rng(1)
+    out = np.empty((5, 5))
+    for step in range(400):
+        action = operator(obs, info)
+        if step % 7 == 0:  # also actions beyond [-1, 1], and float64 ones
+            action = rng.uniform(-1.5, 1.5, 5)
+        generator = copy.deepcopy(env.np_random)
+        obs, _, _, _, info = env.step(action)
+        expected_ctrl = centre + half * np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
+        np.testing.assert_array_equal(env.data.ctrl, expected_ctrl)
+        d = env.data
+        reference.read(d.qpos, d.qvel, d.actuator_force, generator, out)
+        np.testing.assert_array_equal(env.readings, out.reshape(-1))
+        np.testing.assert_array_equal(obs, np.clip(out.reshape(-1)[select], low, high))
+        assert generator.bit_generator.state == env.np_random.bit_generator.state
+    with pytest.raises(ValueError, match="finite"):
+        env.step(np.array([0.0, np.nan, 0.0, 0.0, 0.0], dtype=np.float32))
+    np.testing.assert_array_equal(env.data.ctrl, expected_ctrl)  # nothing written
