@@ -35,6 +35,7 @@ _AT_REST = 0.02  # m/s: the released object lies still
 _HOME_TOLERANCE = 0.08  # rad, per joint: the arm is back at its start pose
 _HOME_SPEED = 0.2  # rad/s, per joint
 _BIN_HALF_WIDTH = 0.06  # m, inner half width of a bin (see the MJCF)
+_NOISE_BLOCK = 64  # control steps of sensor noise drawn from the generator in one call
 
 
 def _bin_frame(body) -> tuple[np.ndarray, float, np.ndarray]:
@@ -80,8 +81,8 @@ _INDEX = _TOUCH_FIXED, _TOUCH_MOVING, _OBJECT_QPOS, _OBJECT_QVEL, _SELECT = rang
 
 
 @numba.njit(cache=CACHE, nogil=True)
-def _observe(qpos, qvel, force, sensordata, work, table, bounds, index):
-    """Read the servos into ``work[0]`` (noise drawn in ``work[1]``); measure what a step returns.
+def _observe(qpos, qvel, force, sensordata, readings, noise, table, bounds, index):
+    """Read the servos into ``readings`` with the draws ``noise``; measure what a step returns.
 
     ``table`` is the sensors' :attr:`~bento_gym.sensors.ServoSensors.table`, ``bounds`` the
     observation's (low, high) rows, ``index`` laid out as ``_INDEX``.
@@ -91,8 +92,7 @@ def _observe(qpos, qvel, force, sensordata, work, table, bounds, index):
         both pads touch the object, the object's height, its largest speed along x, y, z, the
         arm's largest joint offset from ``HOME`` and its largest joint speed.
     """
-    readings = work[0]
-    read_servos(qpos, qvel, force, work[1], table, readings)
+    read_servos(qpos, qvel, force, noise, table, readings)
     signals = readings.reshape(readings.size)
     select = index[_SELECT:]
     obs = np.empty(select.shape[0])
@@ -227,8 +227,11 @@ class SortingEnv(MujocoEnv, EzPickle):
         self._unit_inertia = m.body_inertia[self._object_body] / m.body_mass[self._object_body]
         self._bins = {name: _bin_frame(m.body(f"bin_{name}")) for name in BIN_SHOULDER}
         self._scratch = mujoco.MjData(m)
-        self._work = np.zeros((2, len(JOINTS), 5))  # the readings, the noise drawn for them
-        self._readings, self._noise = self._work
+        self._readings = np.zeros((len(JOINTS), 5))
+        # Sensor noise for _NOISE_BLOCK steps, drawn at once; see np_random for the exactness.
+        self._noise = np.zeros((_NOISE_BLOCK, len(JOINTS), 5))
+        self._noise_used = _NOISE_BLOCK
+        self._noise_source: tuple[np.random.Generator, dict] | None = None
         self._signals = self._readings.reshape(-1)  # a view in SIGNALS order
         d = self.data  # views into MjData, which lives as long as the env
         self._ctrl, self._qpos, self._qvel = d.ctrl, d.qpos, d.qvel
@@ -239,6 +242,39 @@ class SortingEnv(MujocoEnv, EzPickle):
         self._objects: list[str] = []
         self._steps = 0
         self.time = 0.0
+
+    @property
+    def np_random(self) -> np.random.Generator:
+        """The env's generator, in the state it would have had with the noise drawn step by step.
+
+        The sensor noise is drawn ``_NOISE_BLOCK`` steps at a time; before the generator is
+        handed out, it is set back to where it was before the current block and the block's
+        used part is drawn again, so it ends where per-step draws would have left it.
+        """
+        self._settle_noise()
+        return MujocoEnv.np_random.fget(self)
+
+    @np_random.setter
+    def np_random(self, value: np.random.Generator) -> None:
+        self._noise_used = _NOISE_BLOCK  # the block came from the old generator
+        MujocoEnv.np_random.fset(self, value)
+
+    def _settle_noise(self) -> None:
+        if self._noise_used < _NOISE_BLOCK and self._noise_source is not None:
+            rng, state = self._noise_source
+            if rng is self._np_random:
+                rng.bit_generator.state = state
+                rng.standard_normal(out=self._noise[: self._noise_used])
+        self._noise_used = _NOISE_BLOCK
+
+    def _next_noise(self) -> np.ndarray:
+        if self._noise_used == _NOISE_BLOCK:
+            rng = MujocoEnv.np_random.fget(self)
+            self._noise_source = (rng, rng.bit_generator.state)
+            rng.standard_normal(out=self._noise)
+            self._noise_used = 0
+        self._noise_used += 1
+        return self._noise[self._noise_used - 1]
 
     @property
     def readings(self) -> np.ndarray:
@@ -342,10 +378,9 @@ class SortingEnv(MujocoEnv, EzPickle):
 
         Does what ``ServoSensors.read`` does (same noise draws), fused with the observation.
         """
-        self.np_random.standard_normal(out=self._noise)
         obs, *self._measured = _observe(
-            self._qpos, self._qvel, self._force, self._sensordata, self._work,
-            self._sensors.table, self._bounds, self._index,
+            self._qpos, self._qvel, self._force, self._sensordata, self._readings,
+            self._next_noise(), self._sensors.table, self._bounds, self._index,
         )  # fmt: skip
         return obs
 

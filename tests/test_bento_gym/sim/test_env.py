@@ -164,3 +164,26 @@ def test_fused_step_path_matches_the_sensor_model_and_numpy():
     with pytest.raises(ValueError, match="finite"):
         env.step(np.array([0.0, np.nan, 0.0, 0.0, 0.0], dtype=np.float32))
     np.testing.assert_array_equal(env.data.ctrl, expected_ctrl)  # nothing written
+
+
+def test_noise_drawn_in_blocks_leaves_the_generator_as_per_step_draws():
+    from gymnasium.utils import seeding
+
+    from bento_gym.operator import SortingOperator
+
+    env = SortingEnv(sensors="all", n_trials=2)
+    obs, info = env.reset(seed=11)
+    operator = SortingOperator(seed=11)
+    steps = 150  # more than two blocks, not a multiple of one
+    for _ in range(steps):
+        obs, _, _, _, info = env.step(operator(obs, info))
+    # Per-step draws: the session's shuffle, then one (5, 5) draw per reading (reset + steps).
+    reference, _ = seeding.np_random(11)
+    session_objects(2, reference)
+    for _ in range(1 + steps):
+        reference.standard_normal((5, 5))
+    assert env.np_random.bit_generator.state == reference.bit_generator.state
+    env.reset()  # no seed: the next session continues the generator
+    assert env._objects == session_objects(2, reference)
+    reference.standard_normal((5, 5))  # the new session's first reading
+    assert env.np_random.bit_generator.state == reference.bit_generator.state
