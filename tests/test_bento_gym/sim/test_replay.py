@@ -146,5 +146,6 @@ def test_a_log_in_the_wrong_unit_warns_naming_signal_and_unit(stream, raw, hint)
 def test_a_csv_file_is_a_one_line_error(stream, tmp_path):
     path = tmp_path / "log.csv"
     stream.to_csv(path, index=False)
-    with pytest.raises(ValueError, match=r"log.csv: not a readable Parquet stream .*bento-gym import"):
+    message = r"log.csv: not a readable Parquet stream .*bento-gym import"
+    with pytest.raises(ValueError, match=message):
         gym.make("BentoArm/Replay-v0", stream=path)
