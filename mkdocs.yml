@@ -26,6 +26,7 @@ nav:
       - BentoArm/Replay-v0: envs/replay.md
   - Design: design.md
   - Data formats: formats.md
+  - Reproducibility across machines: reproducibility.md
   - API reference:
       - bento_gym: api/bento_gym.md
       - Experiment layer: api/experiment.md
