@@ -90,6 +90,9 @@ class Representation:
     counts, if it takes part in them; ``options`` holds the bench's ``tilings`` and ``eta``."""
     check: Callable[[Any], None] | None = None
     """Checks across the table's keys (raises :class:`~.checks.Bad`)."""
+    annotate: Callable[[Params], str] | None = None
+    """A short label of a configuration written beside its Fig. 4 point (where several
+    configurations share a feature count, e.g. tile coding's tiles x tilings), if any."""
     suggest: Callable[[Any, np.ndarray], str] | None = None
     """``(coder, observations) ->`` a fix for a coder that activates no feature, if it has one."""
 
@@ -248,6 +251,7 @@ register(
         ),
         cost=lambda p, dims: float(p["tilings"] * dims * 10),
         output="indices",
+        annotate=lambda p: f"{int(p['tiles'])}x{int(p['tilings'])}",
         features=lambda p, dims: p["memory"],
         active=lambda p, dims: p["tilings"],
         bytes_per_feature=lambda dims: 16 * 2 * TABLE_LOAD,

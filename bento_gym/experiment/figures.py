@@ -240,19 +240,21 @@ def _mae_label(ok: pd.DataFrame, metric: str) -> str:
 
 
 def _annotate_tc(ax: object, best: pd.DataFrame, metric: str) -> None:
-    """Write the winning tiles x tilings beside each tile-coding point."""
-    tc = best[best["representation"] == "tc"]
-    if tc.empty:
+    """Write each winning configuration's label (e.g. tiles x tilings) beside its point."""
+    labelled = [name for name, entry in REPRESENTATIONS.items() if entry.annotate is not None]
+    chosen = best[best["representation"].isin(labelled)]
+    if chosen.empty:
         return
-    points = tc.groupby(["dims", "n_features"], as_index=False).agg(
-        y=(metric, "mean"), tiles=("tiles", "first"), tilings=("tilings", "first")
-    )
-    rank = {d: k for k, d in enumerate(sorted(points["dims"].unique()))}
-    for row in points.itertuples(index=False):
+    rank = {d: k for k, d in enumerate(sorted(chosen["dims"].unique()))}
+    for (name, dims, n_features), group in chosen.groupby(
+        ["representation", "dims", "n_features"], sort=True
+    ):
+        entry = REPRESENTATIONS[name]
+        params = {c: group[c].iloc[0] for c in entry.params}
         ax.annotate(
-            f"{int(row.tiles)}x{int(row.tilings)}",
-            (row.n_features, row.y),
-            xytext=(3, 4 + 7 * rank[row.dims]),  # one above the other where dims overlap
+            entry.annotate(params),
+            (n_features, group[metric].mean()),
+            xytext=(3, 4 + 7 * rank[dims]),  # one above the other where dims overlap
             textcoords="offset points",
             fontsize=6,
             color="0.3",
