@@ -145,8 +145,12 @@ def test_shipped_config_runs_on_a_tiny_budget(path, streams, tmp_path):
     results = run_experiment(config, tmp_path, jobs=1, progress=False, streams_dir=streams)
     specs = expand(config)
     assert list(results["run_id"]) == [s.run_id for s in specs]
-    assert not results["diverged"].any()
-    assert np.isfinite(results[["mae", "mae_normalised"]]).all().all()
+    # A diverged run is flagged with an infinite error (e.g. 512 tilings into 128 features at the
+    # paper's raw alpha: 4 hits per feature); every other run has finite errors.
+    diverged = results["diverged"]
+    assert (results.loc[diverged, "mae"] == math.inf).all()
+    assert np.isfinite(results.loc[~diverged, ["mae", "mae_normalised"]]).all().all()
+    assert not diverged[results["baseline"]].any()
     baselines = results[results["baseline"]]
     assert set(baselines["representation"]) == set(
         config.baselines.names if config.baselines else []
