@@ -161,6 +161,8 @@ class BaselineSpec:
     """How the stream was built."""
     variant: str = ""
     """The step-size part of the run id when step sizes are swept, else ``""``."""
+    stream_file: str | None = None
+    """The stream's file name, for a stream from ``[streams] files``."""
     bounds: str = "physical"
     """Not used by baselines; kept so ids and columns line up with the coders' runs."""
     temperatures: bool = True
@@ -195,6 +197,7 @@ class BaselineSpec:
             "dims": 0,
             "stream": self.stream,
             "trials": self.trials,
+            **({"stream_file": self.stream_file} if self.stream_file is not None else {}),
             "construction": self.construction,
             "bounds": self.bounds,
             "temperatures": self.temperatures,
@@ -215,6 +218,7 @@ Spec = RunSpec | BaselineSpec
 def grid_size(config: ExperimentConfig) -> int:
     """Number of runs of a config, counted without building them (instant for any grid)."""
     sensors, streams = config.sensors, config.streams
+    n_streams = len(streams.files) or len(streams.seeds)
     per_subset_and_stream = sum(
         sum(1 for _ in entry.expand(config.tables[entry.table]))
         for entry in REPRESENTATIONS.values()
@@ -226,14 +230,14 @@ def grid_size(config: ExperimentConfig) -> int:
         * len(as_tuple(sensors.temperatures))
         * len(as_tuple(streams.construction))
         * len(config.gvf.variants())
-        * len(streams.seeds)
+        * n_streams
     )
     baselines = 0
     if config.baselines is not None:
         per_stream = sum(
             len(config.gvf.variants()) if name == "bias" else 1 for name in config.baselines.names
         )
-        baselines = per_stream * len(as_tuple(streams.construction)) * len(streams.seeds)
+        baselines = per_stream * len(as_tuple(streams.construction)) * n_streams
     return per_subset_and_stream * axes + baselines
 
 
@@ -298,17 +302,18 @@ def expand(config: ExperimentConfig) -> list[Spec]:
             BaselineSpec(
                 name=name,
                 stream=stream,
-                trials=config.streams.trials,
+                trials=0 if files else config.streams.trials,
                 gvf=gvf,
                 options=config.run,
                 bin_seconds=config.baselines.bin_seconds,
                 construction=construction,
                 variant=tag if name == "bias" else "",
+                stream_file=file,
             )
             for name in config.baselines.names
             for construction in constructions
             for tag, gvf in (variants if name == "bias" else variants[:1])
-            for stream in config.streams.seeds
+            for stream, file in streams
         ]
     seen: dict[str, Spec] = {}
     for spec in specs:

@@ -12,6 +12,7 @@ from references.td import true_online_td
 from bento_gym.construction import reshuffle
 from bento_gym.experiment import expand, parse_config, run_experiment
 from bento_gym.experiment.baselines import BASELINES, BaselineInput, evaluation_start
+from bento_gym.experiment.grid import grid_size
 from bento_gym.experiment.stats import loso, select, stream_table, t_interval, verdict
 from bento_gym.experiment.tasks import calibration_bounds
 from bento_gym.experiment.verdicts import verdicts
@@ -213,3 +214,21 @@ def test_a_dataset_must_hold_the_configs_sessions():
     ):
         with pytest.raises(ValueError, match=r"\[streams\].dataset: "):
             parse_config({"streams": streams, **base})
+
+
+def test_baselines_run_on_every_stream_of_a_files_config(tmp_path):
+    for name in ("a.parquet", "b.parquet"):
+        (tmp_path / name).write_bytes(b"")  # only their existence is checked when loading
+    config = parse_config(
+        {
+            "streams": {"files": ["a.parquet", "b.parquet"]},
+            "sensors": {"subsets": ["2d"]},
+            "baselines": {"names": ["persistence"]},
+            "tile_coding": {"tiles": [2], "tilings": [2], "memory": [64]},
+        },
+        base=tmp_path,
+    )
+    specs = expand(config)
+    baselines = [s for s in specs if s.representation == "persistence"]
+    assert [(s.stream, s.stream_file) for s in baselines] == [(0, "a.parquet"), (1, "b.parquet")]
+    assert grid_size(config) == len(specs) == 4
