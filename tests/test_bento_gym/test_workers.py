@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 
 import pytest
+from references.processes import gone
 
 from bento_gym.workers import run_pool
 
@@ -52,14 +53,6 @@ run_pool(sleeper, [(sys.argv[1], i) for i in range(3)], 3, print, print)
 """
 
 
-def _gone(pid):
-    try:
-        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
-    except FileNotFoundError:
-        return True
-    return state in ("Z", "X")
-
-
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 def test_kill_9_of_the_driver_leaves_no_worker(tmp_path):
     script = tmp_path / "driver.py"
@@ -72,13 +65,13 @@ def test_kill_9_of_the_driver_leaves_no_worker(tmp_path):
         assert driver.poll() is None
         time.sleep(0.05)
     pids = [int(p.name) for p in (tmp_path / "pids").iterdir()]
-    assert all(not _gone(pid) for pid in pids)
+    assert all(not gone(pid) for pid in pids)
     os.kill(driver.pid, signal.SIGKILL)
     driver.wait()
     deadline = time.monotonic() + 5
-    while not all(_gone(pid) for pid in pids) and time.monotonic() < deadline:
+    while not all(gone(pid) for pid in pids) and time.monotonic() < deadline:
         time.sleep(0.05)
-    survivors = [pid for pid in pids if not _gone(pid)]
+    survivors = [pid for pid in pids if not gone(pid)]
     for pid in survivors:
         os.kill(pid, signal.SIGKILL)
     assert not survivors

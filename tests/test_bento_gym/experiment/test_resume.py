@@ -6,10 +6,10 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import pandas as pd
 import pytest
+from references.processes import children, gone
 
 from bento_gym.experiment import TIMING_COLUMNS, identity, load_config, run_experiment, runner
 from bento_gym.files import exclusive_dir
@@ -190,22 +190,6 @@ def test_tiles_beyond_c_integers_are_refused(tmp_path):
         load_config(path)
 
 
-def _children(pid):
-    try:
-        text = Path(f"/proc/{pid}/task/{pid}/children").read_text()
-    except FileNotFoundError:
-        return []
-    return [int(c) for c in text.split()]
-
-
-def _gone(pid):
-    try:
-        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
-    except FileNotFoundError:
-        return True
-    return state in ("Z", "X")
-
-
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 def test_kill_9_of_a_sweep_leaves_no_worker(base):
     path, _ = small(base["root"], ", ".join(str(k) for k in range(200, 4200, 100)))
@@ -214,16 +198,16 @@ def test_kill_9_of_a_sweep_leaves_no_worker(base):
     cmd += ["--jobs", "2", "--quiet", "--no-figures", "--streams-dir", str(base["streams"])]
     driver = subprocess.Popen(cmd, env=os.environ | {"NUMBA_NUM_THREADS": "1"})
     deadline = time.monotonic() + 60
-    while len(workers := _children(driver.pid)) < 2:
+    while len(workers := children(driver.pid)) < 2:
         assert driver.poll() is None, "the sweep ended before its workers were seen"
         assert time.monotonic() < deadline
         time.sleep(0.02)
     os.kill(driver.pid, signal.SIGKILL)
     driver.wait()
     deadline = time.monotonic() + 5
-    while not all(_gone(pid) for pid in workers) and time.monotonic() < deadline:
+    while not all(gone(pid) for pid in workers) and time.monotonic() < deadline:
         time.sleep(0.05)
-    survivors = [pid for pid in workers if not _gone(pid)]
+    survivors = [pid for pid in workers if not gone(pid)]
     for pid in survivors:
         os.kill(pid, signal.SIGKILL)
     assert not survivors

@@ -1,0 +1,23 @@
+"""Process inspection through ``/proc`` (Linux), for the tests that check no worker survives."""
+
+from pathlib import Path
+
+__all__ = ["children", "gone"]
+
+
+def children(pid):
+    """The pids of ``pid``'s child processes (empty once it is gone)."""
+    try:
+        text = Path(f"/proc/{pid}/task/{pid}/children").read_text()
+    except FileNotFoundError:
+        return []
+    return [int(c) for c in text.split()]
+
+
+def gone(pid):
+    """Whether ``pid`` has exited (no such process, or a zombie waiting to be reaped)."""
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except FileNotFoundError:
+        return True
+    return state in ("Z", "X")
