@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from bento_gym.checksums import file_sha256
 from bento_gym.files import atomic_path
 from bento_gym.streams import COLUMNS, read_stream, stream_path, write_stream
 
@@ -92,15 +93,6 @@ class Verification:
     trials: int
     reproduced: bool
     difference: str | None
-
-
-def file_sha256(path: str | os.PathLike[str]) -> str:
-    """SHA-256 of a file's bytes, hex."""
-    digest = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
 
 
 def content_sha256(df: pd.DataFrame) -> str:

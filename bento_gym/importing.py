@@ -29,7 +29,6 @@ shows it); for Parquet, the row index (from 0).
 
 from __future__ import annotations
 
-import hashlib
 import os
 import re
 from collections.abc import Callable, Iterable, Mapping
@@ -41,6 +40,7 @@ import numpy as np
 import pandas as pd
 
 from bento_gym.arm import CONTROL_HZ
+from bento_gym.checksums import file_sha256
 from bento_gym.signals import SIGNAL_BOUNDS, SIGNALS
 from bento_gym.streams import UNKNOWN, validate_stream
 from bento_gym.units import CLIP_WARNING_FRACTION, UNITS, clipped_fraction, suggest_unit, to_si
@@ -50,7 +50,6 @@ __all__ = [
     "ImportOptions",
     "import_log",
     "import_options",
-    "sha256_file",
     "summary",
 ]
 
@@ -179,15 +178,6 @@ def import_options(
         resample_hz=_rate(resample_hz, key("resample_hz")),
         resample=resample,
     )
-
-
-def sha256_file(path: str | os.PathLike[str]) -> str:
-    """The SHA-256 of a file's bytes, hex."""
-    digest = hashlib.sha256()
-    with open(path, "rb") as file:
-        for block in iter(lambda: file.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
 
 
 def _rows(first_line: int | None) -> Callable[[int], int]:
@@ -361,7 +351,7 @@ def import_log(
         out = _resample(out, options.resample_hz, options.resample)
     out.attrs.update(
         source=path.name,
-        source_sha256=sha256_file(path),
+        source_sha256=file_sha256(path),
         units={s: units[s] for s in signals},
         source_rate_hz=source_rate,
         resample=None if options.resample_hz is None else options.resample,

@@ -15,8 +15,9 @@ from __future__ import annotations
 import hashlib
 from pathlib import Path
 
+from bento_gym.checksums import file_sha256
 from bento_gym.experiment.config import ExperimentConfig
-from bento_gym.importing import import_log, sha256_file
+from bento_gym.importing import import_log
 from bento_gym.recording import simulate_streams
 from bento_gym.streams import read_stream, read_stream_metadata, write_stream
 from bento_gym.units import warn_out_of_bounds
@@ -32,7 +33,7 @@ def needed_signals(config: ExperimentConfig) -> tuple[str, ...]:
 
 def file_records(config: ExperimentConfig) -> list[dict[str, str]]:
     """``{"name", "sha256"}`` of each of ``[streams] files``, in order (empty for seeds)."""
-    return [{"name": Path(f).name, "sha256": sha256_file(f)} for f in config.streams.files]
+    return [{"name": Path(f).name, "sha256": file_sha256(f)} for f in config.streams.files]
 
 
 def _is_parquet(path: Path) -> bool:
