@@ -13,7 +13,6 @@
 from __future__ import annotations
 
 import hashlib
-import importlib.metadata
 import json
 from dataclasses import asdict
 from pathlib import Path
@@ -24,16 +23,14 @@ from bento_gym.experiment.config import ExperimentConfig
 from bento_gym.experiment.grid import Spec
 from bento_gym.experiment.sources import file_records
 from bento_gym.files import atomic_path
+from bento_gym.provenance import version_of
 
 __all__ = ["check_experiment", "dataset_record", "fingerprint", "package_version", "row_is_done"]
 
 
 def package_version() -> str:
     """The installed bento-gym version (``"unknown"`` if it is not installed)."""
-    try:
-        return importlib.metadata.version("bento-gym")
-    except importlib.metadata.PackageNotFoundError:
-        return "unknown"
+    return version_of("bento-gym") or "unknown"
 
 
 def _settings(config: ExperimentConfig) -> dict[str, Any]:
