@@ -82,6 +82,17 @@ _JIT = {"cache": CACHE, "error_model": "numpy"}
 
 
 @numba.njit(inline="always", **_JIT)
+def _any(a):
+    """``a`` (1-D) typed as an array of any layout, the type the online step's entry point takes.
+
+    numba compiles a kernel once per argument layout: passing every index and value array as
+    ``_any`` lets one specialization of the kernels below serve all callers (a cold cache
+    compiles each once, not twice). Likewise, constants go in as ``np.int64``, not as literals.
+    """
+    return a[::1]
+
+
+@numba.njit(inline="always", **_JIT)
 def _val(val, j):
     if val.shape[0] == 0:
         return 1.0
@@ -232,7 +243,7 @@ def _advance(rec, hist, st, it, base, hbase, n_col, idx, val, gamma):
     O(active * G); the predictions are left in ``st[OUT]``.
     """
     n_cur = it[COUNTERS, N_CUR]
-    cidx = it[CUR_IDX, :n_cur]
+    cidx = _any(it[CUR_IDX, :n_cur])
     cval = st[CUR_VALUES, :0] if it[COUNTERS, BINARY] == 1 else st[CUR_VALUES, :n_cur]
     flush = st[SCALARS, FLUSH]
     alpha = st[SCALARS, ALPHA]
@@ -313,6 +324,7 @@ def _scatter(st, layout, cols, out):
 @numba.njit(**_JIT)
 def _start_all(rec, hist, st, it, layout, cols, idx, val, out):
     """Validate, then start every group in the state ``idx``; returns an error code."""
+    idx, val = _any(idx), _any(val)
     if _no_room(hist, it, idx.shape[0]):
         return NEED_ROOM
     code = _check_features(idx, val, rec.shape[0])
@@ -335,6 +347,7 @@ def _step_all(rec, hist, st, it, layout, cols, idx, val, cums, gammas, out):
     """
     if it[0, COUNTERS, STARTED] == 0:
         return NOT_STARTED
+    idx, val = _any(idx), _any(val)
     if _no_room(hist, it, idx.shape[0]):
         return NEED_ROOM
     code = _check_features(idx, val, rec.shape[0])
@@ -382,7 +395,7 @@ def _step_one(rec, hist, st, it, idx, val, c, gamma):
     if code != OK:
         return np.nan
     st[0, CUMULANT, 0] = c
-    _advance(rec, hist, st[0], it[0], 0, 0, 1, idx, val, gamma)
+    _advance(rec, hist, st[0], it[0], np.int64(0), np.int64(0), np.int64(1), idx, val, gamma)
     return st[0, OUT, 0]
 
 
@@ -399,10 +412,10 @@ def _run_all(rec, hist, st, it, layout, cols, flat_idx, offsets, flat_val, cs, g
     for t in range(n_rows):
         lo = offsets[t]
         hi = offsets[t + 1]
-        if _no_room(hist, it, 0):
+        if _no_room(hist, it, np.int64(0)):
             return t
-        idx = flat_idx[lo:hi]
-        val = flat_val[:0] if binary else flat_val[lo:hi]
+        idx = _any(flat_idx[lo:hi])
+        val = _any(flat_val[:0] if binary else flat_val[lo:hi])
         for grp in range(layout.shape[0]):
             lay = layout[grp]
             base, hbase, n_col, ob = lay[REC_BASE], lay[HIST_BASE], lay[N_COLS], lay[OUT_BASE]
@@ -425,6 +438,7 @@ def _predict_all(rec, hist, st, it, layout, cols, idx, val, out):
     a step performs, so the result equals the prediction a step into ``idx`` would return
     now. Returns an error code.
     """
+    idx, val = _any(idx), _any(val)
     code = _check_features(idx, val, rec.shape[0])
     if code != OK:
         return code
@@ -432,7 +446,7 @@ def _predict_all(rec, hist, st, it, layout, cols, idx, val, out):
     work = np.empty((m, rec.shape[1]))
     for j in range(m):
         work[j] = rec[idx[j]]
-    rows = np.arange(m)
+    rows = _any(np.arange(m))
     for grp in range(layout.shape[0]):
         lay = layout[grp]
         base, hbase, n_col, ob = lay[REC_BASE], lay[HIST_BASE], lay[N_COLS], lay[OUT_BASE]
@@ -451,7 +465,7 @@ def _materialise(rec, hist, st, it, layout, cols):
     """Dense theta (n, columns) in the caller's order, from a copy brought up to date."""
     n = rec.shape[0]
     work = rec.copy()
-    rows = np.arange(n)
+    rows = _any(np.arange(n))
     out = np.empty((n, cols.shape[0]))
     for grp in range(layout.shape[0]):
         lay = layout[grp]

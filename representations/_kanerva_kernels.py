@@ -54,6 +54,8 @@ __all__ = ["_kanerva_batch", "_kanerva_encode", "_skc_batch", "_skc_encode"]
 _INSERTION_RUN = 16
 _BISECTIONS = 10
 _BISECTIONS_EXACT = 16
+# Constants passed to a kernel go through ``np.int64``: numba types a bare literal as
+# ``Literal[int]`` and compiles the callee once more for it (seconds on a cold cache).
 
 
 @njit(cache=CACHE, fastmath=FASTMATH)
@@ -121,15 +123,43 @@ def _sqdist_block(protos, u, start, stop, out):  # pragma: no cover - compiled
 
 
 @njit(cache=CACHE)
+def _heapsort(a, lo, hi):  # pragma: no cover - compiled
+    """Sort ``a[lo:hi]`` ascending in place (heapsort: O(n log n), no allocation).
+
+    Written out rather than ``ndarray.sort``, whose generic implementation takes a second to
+    compile on a cold cache for a path that almost never runs.
+    """
+    n = hi - lo
+    for start in range(n // 2 - 1, -1, -1):
+        _sift_down(a, lo, np.int64(start), n)
+    for end in range(n - 1, 0, -1):
+        a[lo], a[lo + end] = a[lo + end], a[lo]
+        _sift_down(a, lo, np.int64(0), end)
+
+
+@njit(cache=CACHE)
+def _sift_down(a, lo, root, n):  # pragma: no cover - compiled
+    """Restore the max-heap ``a[lo:lo + n]`` below ``root``."""
+    while 2 * root + 1 < n:
+        child = 2 * root + 1
+        if child + 1 < n and a[lo + child] < a[lo + child + 1]:
+            child += 1
+        if a[lo + root] >= a[lo + child]:
+            return
+        a[lo + root], a[lo + child] = a[lo + child], a[lo + root]
+        root = child
+
+
+@njit(cache=CACHE)
 def _quickselect(a, n, k):  # pragma: no cover - compiled
     """Return the k-th smallest (0-based) of ``a[:n]``, reordering ``a[:n]`` in place.
 
     Quickselect with a median-of-three pivot and a branchless Lomuto partition (random
     distances would mispredict about every other branch of a classic partition). Ranges of
     at most 16 are insertion-sorted; after too many rounds (many equal values) the remaining
-    range is sorted, which bounds the worst case by O(n log n).
+    range is heap-sorted, which bounds the worst case by O(n log n).
     """
-    lo = 0
+    lo = np.int64(0)
     hi = n - 1
     rounds = 0
     limit = 8
@@ -140,7 +170,7 @@ def _quickselect(a, n, k):  # pragma: no cover - compiled
     while hi - lo >= _INSERTION_RUN:
         rounds += 1
         if rounds > limit:
-            a[lo : hi + 1].sort()
+            _heapsort(a, lo, hi + 1)
             return a[k]
         mid = (lo + hi) // 2
         if a[mid] < a[lo]:
@@ -222,8 +252,9 @@ def _stable_sort_pairs(v, ix, n, tv, ti):  # pragma: no cover - compiled
         sv, si, dv, di = dv, di, sv, si
         width *= 2
     if sv is not v:
-        v[:n] = sv[:n]
-        ix[:n] = si[:n]
+        for i in range(n):
+            v[i] = sv[i]
+            ix[i] = si[i]
 
 
 @njit(cache=CACHE, fastmath=FASTMATH)
@@ -309,7 +340,7 @@ def _bracket(a, n, rank, steps):  # pragma: no cover - compiled
 @njit(cache=CACHE, fastmath=FASTMATH)
 def _kth_smallest(a, n, rank, work):  # pragma: no cover - compiled
     """The rank-th smallest (1-based) of the non-negative ``a[:n]``; ``work`` is scratch (n)."""
-    lo, hi, below = _bracket(a, n, rank, _BISECTIONS_EXACT)
+    lo, hi, below = _bracket(a, n, rank, np.int64(_BISECTIONS_EXACT))
     m = np.uint64(0)
     for i in range(n):
         v = a[i]
@@ -535,7 +566,7 @@ def _filtered_candidates(g, K, c, thr, margin, cand, cand_ix, work, flags, n_blo
     ``g`` when that limit exceeds ``thr``). Returns their count (>= c), or -1 when the
     buffers did not suffice or fewer than c qualified (the caller then falls back).
     """
-    m = 0
+    m = np.int64(0)
     for start in range(0, K, n_block):
         stop = min(start + n_block, K)
         m = _collect(g[start:stop], stop - start, start, thr, cand, cand_ix, m, flags)
@@ -546,7 +577,7 @@ def _filtered_candidates(g, K, c, thr, margin, cand, cand_ix, work, flags, n_blo
     gamma = _kth_smallest(cand, m, c, work)
     limit = _round_up32(np.float64(gamma) + 2.0 * margin)
     if limit > thr:  # rare: a prototype outside the first collection may still qualify
-        m = 0
+        m = np.int64(0)
         for start in range(0, K, n_block):
             stop = min(start + n_block, K)
             m = _collect(g[start:stop], stop - start, start, limit, cand, cand_ix, m, flags)
@@ -623,11 +654,12 @@ def _skc_select(u, g, protos, iparams, fbuf, ibuf, out):  # pragma: no cover - c
     status = 0
     done = False
     if n_sample < K:
-        thr = _bracket(g, n_sample, rank, _BISECTIONS)[1]
+        thr = _bracket(g, n_sample, rank, np.int64(_BISECTIONS))[1]
         margin = _filter_margin(d)
         m = _filtered_candidates(g, K, c, thr, margin, cand, cand_ix, work, flags, n_block)
         if m == c and not real:  # the c nearest, no tie at the c-th: no distance needed
-            out[:c] = cand_ix[:c]
+            for i in range(c):
+                out[i] = cand_ix[i]
             done = True
         elif m >= c:
             _exact_dists(protos, u, cand_ix, m, cand)

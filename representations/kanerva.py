@@ -18,7 +18,7 @@ from collections.abc import Sequence
 import numpy as np
 from numba import types
 
-from ._entry import F64_ANY, I64_ANY, array, entry_point
+from ._entry import F64_ANY, I64_ANY, array, batch_signature, entry_point
 from ._kanerva_kernels import _kanerva_batch, _kanerva_encode, _skc_batch, _skc_encode
 from ._validation import (
     as_batch,
@@ -335,7 +335,8 @@ class SelectiveKanervaCoder(_PrototypeCoder):
         """Active indices of each row of ``X`` (T, d) as (T, c), or ``(indices, values)``."""
         X = as_batch(X, self.low.size)
         out = np.empty((X.shape[0], self.c), dtype=np.int64)
-        self.fallbacks += _skc_batch(
+        encode_batch = entry_point(_skc_batch, batch_signature(_skc_signature(self.precision)))
+        self.fallbacks += encode_batch(
             X, self._fparams, self._protos, self._iparams, self._fbuf, self._ibuf, out
         )
         if self.real_valued:

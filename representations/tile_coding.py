@@ -35,7 +35,7 @@ from itertools import zip_longest
 import numpy as np
 from numba import types
 
-from ._entry import F64_ANY, I64_ANY, array, entry_point
+from ._entry import F64_ANY, I64_ANY, array, batch_signature, entry_point
 from ._tile_kernels import MODE_DENSE, MODE_MODULAR, MODE_TABLE, _tc_encode, _tc_encode_batch
 from ._validation import (
     as_batch,
@@ -214,7 +214,8 @@ class TileCoder:
         """Active features of each row of ``X`` (T, d): int64 (T, tilings), encoded in order."""
         X = as_batch(X, self.low.size)
         out = np.empty((X.shape[0], self.tilings), dtype=np.int64)
-        _tc_encode_batch(X, self._fparams, self._geom, self._table, self._mode, self._mem, out)
+        encode_batch = entry_point(_tc_encode_batch, batch_signature(_SIGNATURE))
+        encode_batch(X, self._fparams, self._geom, self._table, self._mode, self._mem, out)
         return out
 
     def out_buffer(self) -> np.ndarray:

@@ -19,6 +19,7 @@ KERNEL_SUITES = {
         "tests/test_representations/test_kanerva.py",
         "tests/test_representations/test_selective_kanerva.py",
         "tests/test_representations/test_skc_filter.py",
+        "tests/test_representations/test_selection.py",
         "tests/test_representations/test_properties.py",
     ),
     "agents": (
