@@ -32,7 +32,7 @@ from bento_gym.signals import JOINT_RANGES, JOINTS
 __all__ = ["DEFAULT_JOINTS", "MODES", "TRIAL_TIMEOUT", "VERSION", "HumanOperator"]
 
 # Bumped whenever the model changes what a stream holds (the stream cache's key, with the arm's).
-VERSION: str = "human-1"
+VERSION: str = "human-2"
 
 MODES: tuple[str, ...] = ("joystick", "sequential")
 # The joints the sorting task needs, in brachIOplexus' default order (wrist rotation left out of
@@ -91,22 +91,32 @@ MAX_CORRECTIONS = 6  # corrective sub-movements before the operator accepts the 
 # then retried; rate [EST].
 EARLY_GRASP_PROBABILITY = 0.07
 EARLY_GRASP_ELBOW = (0.3, 0.4)  # rad short of PICK_ELBOW [EST]
-SQUEEZE = (0.08, 0.12)  # rad closed past GRIP_CONTACT, as the scripted operator [EST]
+# Grip force is scaled to the object's weight, which a person knows from its look (here its
+# colour) and from earlier lifts [LIT: Johansson & Westling 1984, Exp. Brain Res. 56(3);
+# Gordon et al. 1993, Exp. Brain Res. 95(3)]: rad closed past GRIP_CONTACT [EST].
+SQUEEZE = {"light": (0.08, 0.12), "medium": (0.12, 0.18), "heavy": (0.22, 0.3)}
 PRE_LEVEL = 0.1  # rad above PICK_ELBOW where the hand is levelled (as the scripted operator)
 GRASP_ATTEMPTS = 4  # attempts before the operator gives the trial up [EST]
 GIVE_UP_AFTER = 30.0  # s into a trial: no new grasp attempt, go home instead [EST]
 BACK_OFF = 0.3  # rad the elbow lifts the hand clear before a retry [EST]
-CARRY_ELBOW = -0.25  # rad, elbow lifted for the carry, as the scripted operator
+# A joint this far short of its goal after the arm settled is blocked (the pads came down on the
+# object's top): the operator sees the hand stop, stops pushing, lifts it and lines up again.
+BLOCKED = 0.06  # rad [EST]
+# The hand is lifted only as far as clears the pedestal and the bin walls (the object's bottom
+# 7 cm above the pedestal), so the lift tilts the hand less than the scripted operator's
+# -0.25 rad does before it is levelled [EST].
+CARRY_ELBOW = 0.1  # rad
 
 
 class HumanOperator:
     """A person teleoperating ``BentoArm/Sorting-v0``: a policy ``action = operator(obs, info)``.
 
-    It reads ``info["trial"]``, ``info["trial_time"]``, ``info["bin_shoulder"]``,
-    ``info["phase"]`` and the joint positions in ``info["signals"]``. After each call,
-    :attr:`switch` says whether this step switched the active joint and :attr:`active_joint`
-    which joint (its index in :data:`bento_gym.signals.JOINTS`; in joystick mode the first
-    joint of the active pair) is selected.
+    It reads ``info["trial"]``, ``info["trial_time"]``, ``info["object"]`` (a person sees which
+    object it is), ``info["bin_shoulder"]``, ``info["phase"]`` and the joint positions in
+    ``info["signals"]``. After each call, :attr:`switch` says whether this step switched the
+    active joint and :attr:`active_joint` which joint (its index in
+    :data:`bento_gym.signals.JOINTS`; in joystick mode the first joint of the active pair) is
+    selected.
 
     Args:
         seed: Seed of the operator's own generator.
@@ -183,11 +193,11 @@ class HumanOperator:
             self._pos = np.array([signals[f"{j}_position"] for j in JOINTS])
             if trial != self._trial:
                 self._trial = trial
-                self._plan = self._run_trial(trial, float(info["bin_shoulder"]))
+                self._plan = self._run_trial(trial, info["object"], float(info["bin_shoulder"]))
         except KeyError as exc:
             raise ValueError(
                 f"info has no {exc}: HumanOperator needs the info of BentoArm/Sorting-v0 "
-                "('trial', 'signals', 'phase', 'bin_shoulder')"
+                "('trial', 'signals', 'phase', 'object', 'bin_shoulder')"
             ) from None
         self.switch = False
         next(self._plan, None)
@@ -195,18 +205,18 @@ class HumanOperator:
 
     # -- the trial, one control step per yield ------------------------------------------------
 
-    def _run_trial(self, trial: int, bin_shoulder: float) -> Generator[None, None, None]:
+    def _run_trial(self, trial: int, item: str, bin_shoulder: float) -> Generator[None, None, None]:
         speed = np.exp(self._rng.normal(0.0, TRIAL_SPEED_SPREAD)) * (
             1.0 + FATIGUE_PER_TRIAL * trial
         )
         yield from self._wait(REACTION_MEDIAN * np.exp(self._rng.normal(0.0, REACTION_SPREAD)))
         if np.abs(self._pos - HOME).max() > _AWAY:  # a timed-out trial left the arm away
             yield from self._go_home(speed)
-        if not (yield from self._grasp(speed)):  # give up: home, and wait for the timeout
+        if not (yield from self._grasp(speed, item)):  # give up: home, wait for the timeout
             yield from self._go_home(speed)
             while True:
                 yield
-        yield from self._move({_FLEX: -CARRY_ELBOW}, speed, tolerance=LOOSE_TOLERANCE)
+        yield from self._move({_FLEX: -CARRY_ELBOW}, speed, careful=True)
         yield from self._move({_SH: bin_shoulder}, speed, careful=True)
         yield from self._move({_EL: DROP_ELBOW}, speed, careful=True)
         yield from self._move({_GRIP: HOME[_GRIP]}, speed)
@@ -214,9 +224,14 @@ class HumanOperator:
         while True:
             yield
 
-    def _grasp(self, speed: float) -> Generator[None, None, bool]:
-        """Reach, level the hand, close, lift; back off and retry. False: the operator gives up."""
+    def _grasp(self, speed: float, item: str) -> Generator[None, None, bool]:
+        """Reach, level the hand, close, lift; back off and retry. False: the operator gives up.
+
+        A descent the object's top blocks is retried after lining the shoulder up twice as
+        precisely as before.
+        """
         u = self._rng.uniform
+        align = ALIGN_TOLERANCE
         for _ in range(GRASP_ATTEMPTS):
             if self._trial_time > GIVE_UP_AFTER:
                 return False
@@ -225,16 +240,23 @@ class HumanOperator:
             # Line the hand up with the pedestal first: a few degrees off, the pads hit the object.
             # Then most of the way down with the hand still tilted up (a level hand coming down
             # from high above lands the pads on the object's top), level it, the last bit down.
-            yield from self._move({_SH: HOME[_SH]}, speed, tolerance=ALIGN_TOLERANCE)
+            yield from self._move({_SH: HOME[_SH]}, speed, tolerance=align)
             above = {_EL: reach - PRE_LEVEL}
-            yield from self._move(above, speed, careful=True, tolerance=0.5 * PRE_LEVEL)
-            level = {_FLEX: -self._pos[_EL]}  # level here: tilted up (not down) further down
-            yield from self._move(level, speed, careful=True, tolerance=PICK_TOLERANCE)
-            yield from self._move({_EL: reach}, speed, careful=True, tolerance=PICK_TOLERANCE)
-            level = {_FLEX: -self._pos[_EL]}
-            yield from self._move(level, speed, careful=True, tolerance=PICK_TOLERANCE)
-            if abs(self._pos[_FLEX] + self._pos[_EL]) <= 2 * PICK_TOLERANCE:
-                yield from self._move({_GRIP: GRIP_CONTACT - u(*SQUEEZE)}, speed, correct=False)
+            blocked = yield from self._move(above, speed, careful=True, tolerance=0.5 * PRE_LEVEL)
+            if not blocked:
+                level = {_FLEX: -self._pos[_EL]}  # level here: tilted up (not down) further down
+                yield from self._move(level, speed, careful=True, tolerance=PICK_TOLERANCE)
+                blocked = yield from self._move(
+                    {_EL: reach}, speed, careful=True, tolerance=PICK_TOLERANCE
+                )
+            if blocked:
+                align *= 0.5
+            else:
+                level = {_FLEX: -self._pos[_EL]}
+                yield from self._move(level, speed, careful=True, tolerance=PICK_TOLERANCE)
+            if not blocked and abs(self._pos[_FLEX] + self._pos[_EL]) <= 2 * PICK_TOLERANCE:
+                squeeze = GRIP_CONTACT - u(*SQUEEZE[item])
+                yield from self._move({_GRIP: squeeze}, speed, correct=False)
                 yield from self._move({_EL: CARRY_ELBOW}, speed, tolerance=LOOSE_TOLERANCE)
                 if self._phase == "carry":
                     return True
@@ -266,8 +288,12 @@ class HumanOperator:
         careful: bool = False,
         correct: bool = True,
         tolerance: float = TOLERANCE,
-    ) -> Generator[None, None, None]:
-        """Drive each joint to its target, one group at a time, with corrections."""
+    ) -> Generator[None, None, bool]:
+        """Drive each joint to its target, one group at a time, with corrections.
+
+        Returns True when a joint was blocked (:data:`BLOCKED` short of its goal after the arm
+        settled): the operator stops pushing it (its goal is set where it is) and the move ends.
+        """
         groups = sorted({self._group_of[j] for j in targets}, key=self._switches_to)
         for group in groups:
             joints = {j: t for j, t in targets.items() if self._group_of[j] == group}
@@ -279,10 +305,15 @@ class HumanOperator:
                     if not correct:
                         break
                     yield from self._wait(self._rng.uniform(*CORRECTION_LATENCY))
+                    stuck = [j for j in joints if abs(self._goal[j] - self._pos[j]) > BLOCKED]
+                    if stuck:
+                        self._goal[stuck] = self._pos[stuck]
+                        return True
                 error = {j: t - self._pos[j] for j, t in joints.items()}
                 if max(abs(e) for e in error.values()) <= tolerance:
                     break
                 yield from self._submove(error, speed, careful and not attempt, tolerance)
+        return False
 
     def _switches_to(self, group: int) -> int:
         return (group - self._group) % len(self._groups)

@@ -66,7 +66,8 @@ def test_a_session_meets_the_targets(session):
 
 
 @pytest.mark.xfail(
-    strict=True, reason="not met yet: 3-11% of trials end with the object dropped or lost"
+    strict=True,
+    reason="not met yet: 0-8% of trials end with the object knocked off the pedestal or dropped",
 )
 def test_every_object_is_sorted_in_the_end(session):
     assert _sorted(session).all()
@@ -132,6 +133,7 @@ def _drive(operator, steps, trial=0, bin_name="heavy"):
         info = {
             "trial": trial,
             "trial_time": step / 30,
+            "object": bin_name,
             "bin_shoulder": BIN_SHOULDER[bin_name],
             "phase": "carry",  # every grasp holds
             "signals": {f"{j}_position": goal[i] for i, j in enumerate(JOINTS)},
