@@ -32,7 +32,7 @@ from bento_gym.signals import JOINT_RANGES, JOINTS
 __all__ = ["DEFAULT_JOINTS", "MODES", "TRIAL_TIMEOUT", "VERSION", "HumanOperator"]
 
 # Bumped whenever the model changes what a stream holds (the stream cache's key, with the arm's).
-VERSION: str = "human-2"
+VERSION: str = "human-3"
 
 MODES: tuple[str, ...] = ("joystick", "sequential")
 # The joints the sorting task needs, in brachIOplexus' default order (wrist rotation left out of
@@ -84,7 +84,12 @@ OVERSHOOT = 0.06  # mean extra amplitude of a free move
 UNDERSHOOT = 0.08  # mean shortfall of a careful move
 TOLERANCE = 0.05  # rad: error accepted where it matters (below the env's 0.08 rad home tolerance)
 PICK_TOLERANCE = 0.02  # rad: the pads must be around the object, the hand level [EST]
-ALIGN_TOLERANCE = 0.02  # rad: the shoulder lined up with the pedestal [EST]
+# Before the descent a person lines the open hand up over the object by eye, more precisely than
+# any free move. The fixed pad clears the object by ~4 mm: a level descent misses the object from
+# 0.04 rad short of the pedestal's shoulder angle to 0.01 rad past it (measured in the sim), so
+# the aim is the middle of that window, the open side of the hand [EST].
+APPROACH_OFFSET = -0.012  # rad from HOME's shoulder angle
+APPROACH_TOLERANCE = 0.01  # rad: the shoulder error accepted before descending [EST]
 LOOSE_TOLERANCE = 0.15  # rad: error accepted in a move that only has to clear something
 MAX_CORRECTIONS = 6  # corrective sub-movements before the operator accepts the pose
 # A grasp closed too early (the pads above the object), noticed when the lift brings nothing up,
@@ -93,8 +98,11 @@ EARLY_GRASP_PROBABILITY = 0.07
 EARLY_GRASP_ELBOW = (0.3, 0.4)  # rad short of PICK_ELBOW [EST]
 # Grip force is scaled to the object's weight, which a person knows from its look (here its
 # colour) and from earlier lifts [LIT: Johansson & Westling 1984, Exp. Brain Res. 56(3);
-# Gordon et al. 1993, Exp. Brain Res. 95(3)]: rad closed past GRIP_CONTACT [EST].
-SQUEEZE = {"light": (0.08, 0.12), "medium": (0.12, 0.18), "heavy": (0.22, 0.3)}
+# Gordon et al. 1993, Exp. Brain Res. 95(3)], with a safety margin that keeps it from slipping
+# [LIT: Westling & Johansson 1984, Exp. Brain Res. 53(2)]: rad closed past GRIP_CONTACT [EST]
+# (past ~0.22 the gripper servo's torque limit holds it; even so the heavy object slides in the
+# pads about 1 cm/s, so it is carried without a stop).
+SQUEEZE = {"light": (0.14, 0.2), "medium": (0.2, 0.26), "heavy": (0.24, 0.3)}
 PRE_LEVEL = 0.1  # rad above PICK_ELBOW where the hand is levelled (as the scripted operator)
 GRASP_ATTEMPTS = 4  # attempts before the operator gives the trial up [EST]
 GIVE_UP_AFTER = 30.0  # s into a trial: no new grasp attempt, go home instead [EST]
@@ -102,10 +110,12 @@ BACK_OFF = 0.3  # rad the elbow lifts the hand clear before a retry [EST]
 # A joint this far short of its goal after the arm settled is blocked (the pads came down on the
 # object's top): the operator sees the hand stop, stops pushing, lifts it and lines up again.
 BLOCKED = 0.06  # rad [EST]
-# The hand is lifted only as far as clears the pedestal and the bin walls (the object's bottom
-# 7 cm above the pedestal), so the lift tilts the hand less than the scripted operator's
-# -0.25 rad does before it is levelled [EST].
-CARRY_ELBOW = 0.1  # rad
+# The hand is lifted only as far as clears the pedestal and the bin walls: to the elbow angle
+# the object is released at over a bin, so the carry is one shoulder swing and the hand tilts by
+# the 0.2 rad of the lift only, left as it is (levelling it costs time the object slips in) [EST].
+LIFT = PICK_ELBOW - DROP_ELBOW  # rad of elbow; from a grasp closed too high, as much again
+# The swing ends where the object is over its bin (inner half width 6 cm, ~0.13 rad) [EST].
+BIN_TOLERANCE = 0.08  # rad
 
 
 class HumanOperator:
@@ -216,10 +226,10 @@ class HumanOperator:
             yield from self._go_home(speed)
             while True:
                 yield
-        yield from self._move({_FLEX: -CARRY_ELBOW}, speed, careful=True)
-        yield from self._move({_SH: bin_shoulder}, speed, careful=True)
-        yield from self._move({_EL: DROP_ELBOW}, speed, careful=True)
-        yield from self._move({_GRIP: HOME[_GRIP]}, speed)
+        # Carrying, no pause: the object slips in the grip while it hangs there.
+        swing = {_SH: bin_shoulder}
+        yield from self._move(swing, speed, careful=True, tolerance=BIN_TOLERANCE, pause=False)
+        yield from self._move({_GRIP: HOME[_GRIP]}, speed, pause=False)
         yield from self._go_home(speed)
         while True:
             yield
@@ -227,11 +237,12 @@ class HumanOperator:
     def _grasp(self, speed: float, item: str) -> Generator[None, None, bool]:
         """Reach, level the hand, close, lift; back off and retry. False: the operator gives up.
 
-        A descent the object's top blocks is retried after lining the shoulder up twice as
-        precisely as before.
+        Each descent starts with the open hand lined up over the object (the shoulder within
+        :data:`APPROACH_TOLERANCE` of its aim); a descent the object's top blocks is retried
+        after lining it up twice as precisely as before.
         """
         u = self._rng.uniform
-        align = ALIGN_TOLERANCE
+        align = APPROACH_TOLERANCE
         for _ in range(GRASP_ATTEMPTS):
             if self._trial_time > GIVE_UP_AFTER:
                 return False
@@ -240,7 +251,7 @@ class HumanOperator:
             # Line the hand up with the pedestal first: a few degrees off, the pads hit the object.
             # Then most of the way down with the hand still tilted up (a level hand coming down
             # from high above lands the pads on the object's top), level it, the last bit down.
-            yield from self._move({_SH: HOME[_SH]}, speed, tolerance=align)
+            yield from self._move({_SH: HOME[_SH] + APPROACH_OFFSET}, speed, tolerance=align)
             above = {_EL: reach - PRE_LEVEL}
             blocked = yield from self._move(above, speed, careful=True, tolerance=0.5 * PRE_LEVEL)
             if not blocked:
@@ -257,7 +268,8 @@ class HumanOperator:
             if not blocked and abs(self._pos[_FLEX] + self._pos[_EL]) <= 2 * PICK_TOLERANCE:
                 squeeze = GRIP_CONTACT - u(*SQUEEZE[item])
                 yield from self._move({_GRIP: squeeze}, speed, correct=False)
-                yield from self._move({_EL: CARRY_ELBOW}, speed, tolerance=LOOSE_TOLERANCE)
+                lift = {_EL: self._pos[_EL] - LIFT}
+                yield from self._move(lift, speed, tolerance=LOOSE_TOLERANCE)
                 if self._phase == "carry":
                     return True
                 yield from self._move({_GRIP: HOME[_GRIP]}, speed)  # nothing came up: open
@@ -288,8 +300,12 @@ class HumanOperator:
         careful: bool = False,
         correct: bool = True,
         tolerance: float = TOLERANCE,
+        pause: bool = True,
     ) -> Generator[None, None, bool]:
         """Drive each joint to its target, one group at a time, with corrections.
+
+        A group's move may start with a pause (:data:`PAUSE_PROBABILITY`) unless ``pause`` is
+        False.
 
         Returns True when a joint was blocked (:data:`BLOCKED` short of its goal after the arm
         settled): the operator stops pushing it (its goal is set where it is) and the move ends.
@@ -297,7 +313,7 @@ class HumanOperator:
         groups = sorted({self._group_of[j] for j in targets}, key=self._switches_to)
         for group in groups:
             joints = {j: t for j, t in targets.items() if self._group_of[j] == group}
-            if self._rng.uniform() < PAUSE_PROBABILITY:
+            if self._rng.uniform() < PAUSE_PROBABILITY and pause:
                 yield from self._wait(self._rng.uniform(*PAUSE_SECONDS))
             yield from self._select(group)
             for attempt in range(MAX_CORRECTIONS + 1):
