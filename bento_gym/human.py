@@ -243,10 +243,11 @@ class HumanOperator:
         """
         u = self._rng.uniform
         align = APPROACH_TOLERANCE
-        for _ in range(GRASP_ATTEMPTS):
+        for attempt in range(GRASP_ATTEMPTS):
             if self._trial_time > GIVE_UP_AFTER:
                 return False
-            early = u() < EARLY_GRASP_PROBABILITY
+            # Having seen a grasp close too high, a person watches the pads all the way down.
+            early = not attempt and u() < EARLY_GRASP_PROBABILITY
             reach = PICK_ELBOW - (u(*EARLY_GRASP_ELBOW) if early else 0.0)
             # Line the hand up with the pedestal first: a few degrees off, the pads hit the object.
             # Then most of the way down with the hand still tilted up (a level hand coming down
