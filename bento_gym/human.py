@@ -69,7 +69,7 @@ MOVE_SPEED_SPREAD = 0.15
 FATIGUE_PER_TRIAL = 0.0022
 # Pauses (looking, deciding) before a move: probability and uniform duration [EST].
 PAUSE_PROBABILITY = 0.12
-PAUSE_SECONDS = (0.4, 2.0)
+PAUSE_SECONDS = (0.4, 3.0)
 
 # A sequential-mode trial takes 20-40 s (its switching alone ~7 s), so a session of the human
 # operator gives a trial 60 s before the env ends it as failed [EST].
@@ -94,7 +94,7 @@ LOOSE_TOLERANCE = 0.15  # rad: error accepted in a move that only has to clear s
 MAX_CORRECTIONS = 6  # corrective sub-movements before the operator accepts the pose
 # A grasp closed too early (the pads above the object), noticed when the lift brings nothing up,
 # then retried; rate [EST].
-EARLY_GRASP_PROBABILITY = 0.07
+EARLY_GRASP_PROBABILITY = 0.1
 EARLY_GRASP_ELBOW = (0.3, 0.4)  # rad short of PICK_ELBOW [EST]
 # Grip force is scaled to the object's weight, which a person knows from its look (here its
 # colour) and from earlier lifts [LIT: Johansson & Westling 1984, Exp. Brain Res. 56(3);
