@@ -274,7 +274,8 @@ class HumanOperator:
                 if self._phase == "carry":
                     return True
                 yield from self._move({_GRIP: HOME[_GRIP]}, speed)  # nothing came up: open
-            yield from self._move({_EL: PICK_ELBOW - BACK_OFF}, speed, tolerance=LOOSE_TOLERANCE)
+            clear = {_EL: min(self._pos[_EL], PICK_ELBOW - BACK_OFF)}  # up, never down
+            yield from self._move(clear, speed, tolerance=LOOSE_TOLERANCE)
         return False
 
     def _go_home(self, speed: float) -> Generator[None, None, None]:

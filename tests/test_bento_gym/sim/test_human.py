@@ -14,10 +14,17 @@ import bento_gym
 from bento_gym import HumanOperator, SortingOperator, record_stream
 from bento_gym.arm import BIN_SHOULDER, HOME, action_to_goal
 from bento_gym.experiment.config import load_config, parse_config
-from bento_gym.human import DEFAULT_JOINTS, SWITCH_DELAY
+from bento_gym.human import (
+    APPROACH_OFFSET,
+    APPROACH_TOLERANCE,
+    DEFAULT_JOINTS,
+    SWITCH_DELAY,
+    TRIAL_TIMEOUT,
+)
 from bento_gym.human import VERSION as HUMAN_VERSION
 from bento_gym.operator import make_operator
 from bento_gym.recording import simulate_streams
+from bento_gym.sensors import TICK
 from bento_gym.signals import JOINTS, SIGNALS
 from bento_gym.streams import COLUMNS, OPERATOR_COLUMNS, read_stream, validate_stream
 
@@ -62,15 +69,32 @@ def test_a_session_meets_the_targets(session):
     assert cv >= 0.15
     assert retried.mean() >= 0.02
     assert session["trial"].nunique() == 36  # no trial dropped, failed ones included
-    assert success >= 0.9  # what the model achieves today; the target is 1.0 (below)
+    assert success == 1.0
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="not met yet: 0-8% of trials end with the object knocked off the pedestal or dropped",
-)
 def test_every_object_is_sorted_in_the_end(session):
     assert _sorted(session).all()
+    # Every trial ended with its object at rest (none was cut short by the timeout).
+    assert None not in session.attrs["landed"]
+    assert (_durations(session) < TRIAL_TIMEOUT).all()
+
+
+def test_the_hand_is_lined_up_over_the_object_before_each_descent(session):
+    """Where the elbow brings the open hand down (before the carry), the shoulder is aimed."""
+    aim = HOME[JOINTS.index("shoulder")] + APPROACH_OFFSET
+    elbow = JOINTS.index("elbow")
+    errors = []
+    for _, rows in session.groupby("trial"):
+        carried = np.flatnonzero(rows["phase"].to_numpy() == "carry")
+        rows = rows.iloc[: carried[0] if len(carried) else len(rows)]
+        # One run per selection of a joint (sequential: only the selected joint moves).
+        for _, run in rows.groupby(rows["switch"].cumsum()):
+            position = run["elbow_position"].to_numpy()
+            if run["active_joint"].iloc[0] == elbow and position[-1] - position[0] > 0.05:
+                errors.append(abs(run["shoulder_position"].iloc[0] - aim))
+    assert len(errors) >= 36  # at least one descent per trial
+    # Within the tolerance, give or take the encoder's tick of quantisation and servo jitter.
+    assert max(errors) <= APPROACH_TOLERANCE + 2 * TICK
 
 
 def test_session_columns_follow_the_schema(session):
