@@ -54,6 +54,9 @@ __all__ = ["_kanerva_batch", "_kanerva_encode", "_skc_batch", "_skc_encode"]
 _INSERTION_RUN = 16
 _BISECTIONS = 10
 _BISECTIONS_EXACT = 16
+# Kernels called from one place only are inlined into it (``inline="always"``): one compiled
+# function fewer in the chain, each of which re-optimizes everything under it on a cold cache.
+# Inlined code takes the caller's fast-math flags; here both sides compile without them.
 # Constants passed to a kernel go through ``np.int64``: numba types a bare literal as
 # ``Literal[int]`` and compiles the callee once more for it (seconds on a cold cache).
 
@@ -122,7 +125,7 @@ def _sqdist_block(protos, u, start, stop, out):  # pragma: no cover - compiled
         pos += hi - lo
 
 
-@njit(cache=CACHE)
+@njit(cache=CACHE, inline="always")
 def _heapsort(a, lo, hi):  # pragma: no cover - compiled
     """Sort ``a[lo:hi]`` ascending in place (heapsort: O(n log n), no allocation).
 
@@ -205,7 +208,7 @@ def _quickselect(a, n, k):  # pragma: no cover - compiled
     return a[k]
 
 
-@njit(cache=CACHE)
+@njit(cache=CACHE, inline="always")
 def _stable_sort_pairs(v, ix, n, tv, ti):  # pragma: no cover - compiled
     """Sort ``v[:n]`` ascending, carrying ``ix``, stably (ties keep their order); tv/ti scratch."""
     for lo in range(0, n, _INSERTION_RUN):
@@ -353,7 +356,7 @@ _PACK = np.uint64(0x0102040810204080)
 """Times eight 0/1 bytes in a little-endian word, its top byte holds them as eight bits."""
 
 
-@njit(cache=CACHE)
+@njit(cache=CACHE, inline="always")
 def _popcount(x):  # pragma: no cover - compiled
     """Number of set bits of the uint64 ``x`` (SWAR)."""
     x = x - ((x >> np.uint64(1)) & np.uint64(0x5555555555555555))
@@ -428,7 +431,7 @@ _U32 = 2.0**-24
 """Unit roundoff of float32."""
 
 
-@njit(cache=CACHE)
+@njit(cache=CACHE, inline="always")
 def _filter_margin(d):  # pragma: no cover - compiled
     """A bound ``E`` on ``|g_i - D_i|`` for every prototype ``i`` (see ``_skc_encode``).
 
@@ -489,7 +492,7 @@ def _filter_rows(protos, b, q, shift, lo, hi, out):  # pragma: no cover - compil
                 out[k] += s0 + s1
 
 
-@njit(cache=CACHE)
+@njit(cache=CACHE, inline="always")
 def _filter_all(protos, q, shift, K, out):  # pragma: no cover - compiled
     """The filter values (see ``_filter_rows``) of all ``K`` prototypes into ``out[:K]``."""
     B = protos.shape[2]
@@ -498,7 +501,7 @@ def _filter_all(protos, q, shift, K, out):  # pragma: no cover - compiled
         _filter_rows(protos, start // B, q, shift, 0, stop - start, out[start:])
 
 
-@njit(cache=CACHE, fastmath=FASTMATH)
+@njit(cache=CACHE, inline="always", fastmath=FASTMATH)
 def _exact_dists(protos, u, index, m, out):  # pragma: no cover - compiled
     """``out[k]`` = squared distance to prototype ``index[k]``, as ``_sqdist_rows`` sums it.
 
@@ -547,7 +550,7 @@ def _row_offset(i, rows, B, d):  # pragma: no cover - compiled
     return (b * rows + d + 1) * B + (i - b * B) * d
 
 
-@njit(cache=CACHE)
+@njit(cache=CACHE, inline="always")
 def _round_up32(v):  # pragma: no cover - compiled
     """The smallest float32 >= the float64 ``v``."""
     r = np.float32(v)
@@ -556,7 +559,7 @@ def _round_up32(v):  # pragma: no cover - compiled
     return r
 
 
-@njit(cache=CACHE)
+@njit(cache=CACHE, inline="always")
 def _filtered_candidates(g, K, c, thr, margin, cand, cand_ix, work, flags, n_block):
     # pragma: no cover - compiled
     """The prototypes that can be among the c nearest, from their filter values ``g``.
@@ -590,7 +593,7 @@ def _filtered_candidates(g, K, c, thr, margin, cand, cand_ix, work, flags, n_blo
     return np.int64(kept)
 
 
-@njit(cache=CACHE)
+@njit(cache=CACHE, inline="always")
 def _query(u, q):  # pragma: no cover - compiled
     """Set ``q = fl32(-2 u)`` and return the filter's shift ``fl32(||u||^2)``."""
     shift = 0.0
@@ -618,7 +621,7 @@ def _skc_encode(x, fparams, protos, iparams, fbuf, ibuf, out):  # pragma: no cov
     return _skc_select(u, g, protos, iparams, fbuf, ibuf, out)
 
 
-@njit(cache=CACHE)
+@njit(cache=CACHE, inline="always")
 def _filter_buffers(iparams, protos, d, ibuf):  # pragma: no cover - compiled
     """The float32 query ``q`` (d) and filter values ``g`` (K) at the end of ``ibuf``."""
     K, c, n_sample, cap = iparams[0], iparams[1], iparams[2], iparams[4]
@@ -627,7 +630,7 @@ def _filter_buffers(iparams, protos, d, ibuf):  # pragma: no cover - compiled
     return filt[:d], filt[d : d + K]
 
 
-@njit(cache=CACHE, fastmath=FASTMATH)
+@njit(cache=CACHE, inline="always", fastmath=FASTMATH)
 def _skc_select(u, g, protos, iparams, fbuf, ibuf, out):  # pragma: no cover - compiled
     """The c nearest prototypes to ``u`` into ``out``, given the filter values ``g``.
 
