@@ -82,6 +82,16 @@ class _Worker:
         self.process.join()
 
 
+def _next(queue: list[int], ready: Callable[[int], bool] | None, idle: bool) -> int | None:
+    """Take the first ready task off ``queue`` (kept in reverse order), or None to wait."""
+    if ready is None or idle:
+        return queue.pop()
+    for position in range(len(queue) - 1, -1, -1):
+        if ready(queue[position]):
+            return queue.pop(position)
+    return None
+
+
 def run_pool(
     fn: Callable[..., Any],
     tasks: Sequence[tuple[Any, ...]],
@@ -90,6 +100,7 @@ def run_pool(
     on_failed: Callable[[int, str], None],
     *,
     retries: int = 2,
+    ready: Callable[[int], bool] | None = None,
 ) -> None:
     """Run ``fn(*tasks[i])`` for every ``i`` in ``jobs`` worker processes.
 
@@ -101,6 +112,9 @@ def run_pool(
         on_done: ``(i, result)``, called in this process as each task finishes.
         on_failed: ``(i, message)``, called when task ``i``'s worker died ``retries + 1`` times.
         retries: Further attempts of a task whose worker died.
+        ready: Whether task ``i`` may start now (asked again after every finished task);
+            an idle worker takes the first ready task in order, or waits. When no task is
+            running, the first waiting task starts anyway. Default: every task is ready.
     """
     ctx = mp.get_context()
     queue = list(range(len(tasks)))[::-1]
@@ -115,12 +129,13 @@ def run_pool(
                 workers.append(_Worker(ctx, fn))
             for worker in workers:
                 if worker.task is None and queue:
-                    worker.task = queue.pop()
-                    worker.conn.send((worker.task, tasks[worker.task]))
+                    worker.task = _next(queue, ready, idle=all(w.task is None for w in workers))
+                    if worker.task is not None:
+                        worker.conn.send((worker.task, tasks[worker.task]))
             busy = {w.conn: w for w in workers if w.task is not None}
             busy |= {w.process.sentinel: w for w in workers if w.task is not None}
-            for ready in wait(list(busy)):
-                worker = busy[ready]
+            for signalled in wait(list(busy)):
+                worker = busy[signalled]
                 if worker.task is None:  # its pipe and its sentinel were both ready
                     continue
                 try:

@@ -67,7 +67,12 @@ from bento_gym.experiment.identity import (
 )
 from bento_gym.experiment.sources import file_records, resolve_streams
 from bento_gym.experiment.tasks import run_task
-from bento_gym.experiment.warmup import COMPILING_MESSAGE, first_of_each_kind, kernels_cached
+from bento_gym.experiment.warmup import (
+    COMPILING_MESSAGE,
+    first_of_each_kind,
+    kernels_cached,
+    kind_of,
+)
 from bento_gym.files import atomic_path, clean_stale_temps, exclusive_dir, write_parquet_atomic
 from bento_gym.provenance import experiment_provenance, utc_now
 from bento_gym.streams import read_stream, read_stream_metadata
@@ -176,6 +181,39 @@ def _check_streams(config: ExperimentConfig, streams: dict[tuple[str, int], Path
             )
 
 
+class _Progress:
+    """A sweep's progress bar, shown from the first finished run with nothing left compiling.
+
+    Its rate and ETA then measure runs, not the first run's compilation.
+    """
+
+    def __init__(self, name: str, total: int, done: int, enabled: bool) -> None:
+        self._options = {
+            "total": total,
+            "desc": name,
+            "unit": "run",
+            "disable": not enabled,
+            "file": sys.stderr,
+            "dynamic_ncols": True,
+        }
+        self._done = done
+        self._bar: tqdm | None = None
+
+    def update(self, *, compiling: bool) -> None:
+        """Count one finished run."""
+        self._done += 1
+        if self._bar is not None:
+            self._bar.update()
+        elif not compiling:
+            self._bar = tqdm(initial=self._done, **self._options)
+
+    def close(self) -> None:
+        """Close the bar (shown now if it never was)."""
+        if self._bar is None:
+            self._bar = tqdm(initial=self._done, **self._options)
+        self._bar.close()
+
+
 def _build_streams(
     config: ExperimentConfig, directory: Path, jobs: int, records: list[dict[str, str]]
 ) -> dict[tuple[str, int], Path]:
@@ -229,6 +267,7 @@ def _run_local(
     streams: dict[tuple[str, int], Path],
     jobs: int,
     on_done: Callable[[dict[str, Any]], None],
+    ready: Callable[[Spec], bool] | None = None,
 ) -> None:
     if jobs == 1:
         for spec in pending:
@@ -241,6 +280,7 @@ def _run_local(
         lambda i, result: on_done(result),
         lambda i, error: on_done(_failed(pending[i], error)),
         retries=RETRIES,
+        ready=None if ready is None else lambda i: ready(pending[i]),
     )
 
 
@@ -415,35 +455,32 @@ def _sweep(
             row |= dataset
         _save_run(out, result, hashes)
 
-    def execute(batch: list[Spec], on_done: Callable[[dict[str, Any]], None]) -> None:
-        if backend == "dask":
-            _run_dask(batch, streams, scheduler, on_done)
-        else:
-            _run_local(batch, streams, jobs, on_done)
-
-    # On a cold kernel cache, one run of each kind compiles first (in parallel), off the bar.
+    # On a cold kernel cache, one run of each kind compiles first, in parallel, off the bar.
     first, pending = first_of_each_kind(pending) if not kernels_cached() else ([], pending)
-    if first:
-        if progress:
-            print(COMPILING_MESSAGE, file=sys.stderr)
-        with _sigterm_as_interrupt():
-            execute(first, save)
-    bar = tqdm(
-        total=len(specs),
-        initial=done + len(first),
-        desc=config.experiment.name,
-        unit="run",
-        disable=not progress,
-        file=sys.stderr,
-        dynamic_ncols=True,
-    )
+    if first and progress:
+        print(COMPILING_MESSAGE, file=sys.stderr)
+    compiling = {kind_of(spec) for spec in first}
+    bar = _Progress(config.experiment.name, len(specs), done, progress)
 
     def on_done(result: dict[str, Any]) -> None:
         save(result)
-        bar.update()
+        compiling.discard(kind_of(result["spec"]))
+        bar.update(compiling=bool(compiling))
 
-    with bar, _sigterm_as_interrupt():
-        execute(pending, on_done)
+    with _sigterm_as_interrupt(), contextlib.closing(bar):
+        if backend == "dask":  # the cluster's workers share no cache: compile, then the rest
+            _run_dask(first, streams, scheduler, on_done)
+            _run_dask(pending, streams, scheduler, on_done)
+        else:
+            # The rest start as workers free up, but none while a run of its kind compiles
+            # (it would compile the same kernels again, in another process).
+            _run_local(
+                first + pending,
+                streams,
+                jobs,
+                on_done,
+                ready=lambda spec: kind_of(spec) not in compiling,
+            )
     _write_provenance(out, config, started=started, finished=utc_now(), **session)
     results = read_results(out, specs)
     write_parquet_atomic(results, out / "results.parquet")

@@ -3,10 +3,11 @@
 numba compiles a kernel the first time a process calls it and caches the machine code on disk
 (``cache=True``; ``NUMBA_CACHE_DIR`` moves the cache). On a cold cache the first run of each
 kind (tile coding, SKC, real-valued SKC, Kanerva; the learner with each) compiles for tens of
-seconds; every later run, in any process, loads the code in milliseconds. So a sweep runs
-:func:`first_of_each_kind` first, spread over its workers so the kinds compile in parallel,
-before its progress bar starts (the bar's rate and ETA then measure runs, not compilation),
-and says so when :func:`kernels_cached` is false. ``bento-gym warmup`` compiles every kernel
+seconds; every later run, in any process, loads the code in milliseconds. So a sweep starts
+:func:`first_of_each_kind` first, spread over its workers so the kinds compile in parallel;
+other runs fill the free workers meanwhile, but none of a kind still compiling (see
+:func:`kind_of`), and the progress bar starts when nothing compiles any more (its rate and ETA
+then measure runs, not compilation). It says so when :func:`kernels_cached` is false. ``bento-gym warmup`` compiles every kernel
 that some configs use, ahead of time.
 """
 
@@ -20,7 +21,14 @@ from typing import Any
 from bento_gym.experiment.config import ExperimentConfig
 from bento_gym.experiment.grid import RunSpec, expand
 
-__all__ = ["COMPILING_MESSAGE", "KERNEL_MODULES", "first_of_each_kind", "kernels_cached", "warmup"]
+__all__ = [
+    "COMPILING_MESSAGE",
+    "KERNEL_MODULES",
+    "first_of_each_kind",
+    "kernels_cached",
+    "kind_of",
+    "warmup",
+]
 
 KERNEL_MODULES: tuple[str, ...] = (
     "representations._tile_kernels",
@@ -59,8 +67,8 @@ def kernels_cached() -> bool:
     return True
 
 
-def _kind(spec: Any) -> tuple[Any, ...] | None:
-    """Runs of one kind compile the same kernels; baselines compile none."""
+def kind_of(spec: Any) -> tuple[Any, ...] | None:
+    """What a run compiles: runs of one kind compile the same kernels; baselines (None) none."""
     if not isinstance(spec, RunSpec):
         return None
     return (spec.representation, dict(spec.params).get("real_valued"), spec.gvf.alpha_per_active)
@@ -75,7 +83,7 @@ def first_of_each_kind(specs: Iterable[Any]) -> tuple[list[Any], list[Any]]:
     specs = list(specs)
     chosen: dict[tuple[Any, ...], Any] = {}
     for spec in specs:
-        kind = _kind(spec)
+        kind = kind_of(spec)
         if kind is not None and (kind not in chosen or spec.cost < chosen[kind].cost):
             chosen[kind] = spec
     first = set(map(id, chosen.values()))

@@ -41,6 +41,30 @@ def test_a_callback_error_stops_the_workers():
     assert multiprocessing.active_children() == []
 
 
+def timed_sleep(seconds):
+    """(start, end) wall-clock times of a sleep of ``seconds``."""
+    start = time.time()
+    time.sleep(seconds)
+    return start, time.time()
+
+
+def test_a_task_waits_until_it_is_ready():
+    # Tasks 2 and 3 may start only once task 0 is done; task 1 fills the other worker.
+    done = {}
+    ready = lambda i: i < 2 or 0 in done  # noqa: E731
+    tasks = [(0.6,), (0.1,), (0.0,), (0.0,)]
+    run_pool(timed_sleep, tasks, 2, done.__setitem__, lambda i, m: None, ready=ready)
+    assert sorted(done) == [0, 1, 2, 3]
+    assert done[1][0] < done[0][1]  # ran beside task 0
+    assert min(done[2][0], done[3][0]) >= done[0][1]  # waited for it, with a worker idle
+
+
+def test_a_task_never_ready_still_runs_when_nothing_else_can():
+    done = {}
+    run_pool(timed_sleep, [(0.0,), (0.0,)], 2, done.__setitem__, print, ready=lambda i: False)
+    assert sorted(done) == [0, 1]
+
+
 DRIVER = """
 import os, sys, time
 from bento_gym.workers import run_pool
