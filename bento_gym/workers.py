@@ -25,10 +25,11 @@ from collections.abc import Callable, Sequence
 from multiprocessing.connection import Connection, wait
 from typing import Any
 
-__all__ = ["die_with_parent", "run_pool"]
+__all__ = ["Background", "die_with_parent", "run_pool"]
 
 _PR_SET_PDEATHSIG = 1
 _WATCH_SECONDS = 0.5
+_POLL_SECONDS = 0.05
 
 
 def die_with_parent(parent: int) -> None:
@@ -82,9 +83,9 @@ class _Worker:
         self.process.join()
 
 
-def _next(queue: list[int], ready: Callable[[int], bool] | None, idle: bool) -> int | None:
+def _next(queue: list[int], ready: Callable[[int], bool] | None) -> int | None:
     """Take the first ready task off ``queue`` (kept in reverse order), or None to wait."""
-    if ready is None or idle:
+    if ready is None:
         return queue.pop()
     for position in range(len(queue) - 1, -1, -1):
         if ready(queue[position]):
@@ -112,9 +113,9 @@ def run_pool(
         on_done: ``(i, result)``, called in this process as each task finishes.
         on_failed: ``(i, message)``, called when task ``i``'s worker died ``retries + 1`` times.
         retries: Further attempts of a task whose worker died.
-        ready: Whether task ``i`` may start now (asked again after every finished task);
-            an idle worker takes the first ready task in order, or waits. When no task is
-            running, the first waiting task starts anyway. Default: every task is ready.
+        ready: Whether task ``i`` may start now; an idle worker takes the first ready task
+            in order, or waits, asking again every 50 ms. Every task must become ready
+            eventually. Default: every task is ready.
     """
     ctx = mp.get_context()
     queue = list(range(len(tasks)))[::-1]
@@ -129,12 +130,15 @@ def run_pool(
                 workers.append(_Worker(ctx, fn))
             for worker in workers:
                 if worker.task is None and queue:
-                    worker.task = _next(queue, ready, idle=all(w.task is None for w in workers))
+                    worker.task = _next(queue, ready)
                     if worker.task is not None:
                         worker.conn.send((worker.task, tasks[worker.task]))
             busy = {w.conn: w for w in workers if w.task is not None}
             busy |= {w.process.sentinel: w for w in workers if w.task is not None}
-            for signalled in wait(list(busy)):
+            if not busy:  # every queued task waits to be ready
+                time.sleep(_POLL_SECONDS)
+                continue
+            for signalled in wait(list(busy), None if ready is None else _POLL_SECONDS):
                 worker = busy[signalled]
                 if worker.task is None:  # its pipe and its sentinel were both ready
                     continue
@@ -159,3 +163,39 @@ def run_pool(
     finally:
         for worker in workers:
             worker.stop()
+
+
+class Background:
+    """Tasks started now, each in a worker process of its own; poll :meth:`done` later.
+
+    For work that overlaps the caller's own (no thread, so nothing forks while one runs):
+    the result is discarded, and a worker that dies counts as done. As a context manager, it
+    stops the workers on leaving.
+    """
+
+    def __init__(self, fn: Callable[..., Any], tasks: Sequence[tuple[Any, ...]]) -> None:
+        ctx = mp.get_context()
+        self._workers = [_Worker(ctx, fn) for _ in tasks]
+        for index, (worker, args) in enumerate(zip(self._workers, tasks, strict=True)):
+            worker.task = index
+            worker.conn.send((index, args))
+
+    def done(self, index: int) -> bool:
+        """Whether task ``index`` has finished (its worker is then stopped)."""
+        worker = self._workers[index]
+        if worker.task is not None and (worker.conn.poll() or not worker.process.is_alive()):
+            worker.task = None
+            worker.stop()
+        return worker.task is None
+
+    def stop(self) -> None:
+        """Stop every worker, finished or not."""
+        for worker in self._workers:
+            worker.task = None
+            worker.stop()
+
+    def __enter__(self) -> Background:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.stop()

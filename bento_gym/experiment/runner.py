@@ -69,6 +69,7 @@ from bento_gym.experiment.sources import file_records, resolve_streams
 from bento_gym.experiment.tasks import run_task
 from bento_gym.experiment.warmup import (
     COMPILING_MESSAGE,
+    compile_kind,
     first_of_each_kind,
     kernels_cached,
     kind_of,
@@ -76,7 +77,7 @@ from bento_gym.experiment.warmup import (
 from bento_gym.files import atomic_path, clean_stale_temps, exclusive_dir, write_parquet_atomic
 from bento_gym.provenance import experiment_provenance, utc_now
 from bento_gym.streams import read_stream, read_stream_metadata
-from bento_gym.workers import run_pool
+from bento_gym.workers import Background, run_pool
 
 __all__ = ["BACKENDS", "read_results", "run_experiment"]
 
@@ -429,59 +430,71 @@ def _sweep(
         seeds, files = config.streams.seeds, config.streams.files
         what = f"{len(seeds)} x {config.streams.trials} trials (simulated once, cached)"
         print(f"streams: {f'{len(files)} file(s)' if files else what}", file=sys.stderr)
-    streams = _build_streams(config, Path(streams_dir or out / "streams"), jobs, records)
-    _check_streams(config, streams)
-    hashes = {key: _stream_hash(path) for key, path in streams.items()}
-
-    def finished(spec: Spec) -> bool:
-        path = out / "runs" / f"{spec.run_id}.parquet"
-        return path.exists() and row_is_done(path, fingerprint(spec, hashes[spec.stream_key]))
-
-    pending = [s for s in specs if not finished(s)]
-    pending.sort(key=lambda s: -s.cost)
-    done = len(specs) - len(pending)
-    if progress and done:
-        print(f"resuming: {done} of {len(specs)} runs already done in {out}", file=sys.stderr)
-    session = {"runs_already_done": done, "dataset_version": dataset.get("dataset_version")}
-    _write_provenance(out, config, started=started, finished=None, **session)
-
-    def save(result: dict[str, Any]) -> None:
-        rows = _rows(result)
-        if rows[0].get("degenerate"):
-            warnings.warn(f"{rows[0]['run_id']}: {rows[0]['degenerate']}", stacklevel=2)
-        for row in rows:
-            if records:
-                row["stream_sha256"] = records[row["stream"]]["sha256"]
-            row |= dataset
-        _save_run(out, result, hashes)
-
-    # On a cold kernel cache, one run of each kind compiles first, in parallel, off the bar.
-    first, pending = first_of_each_kind(pending) if not kernels_cached() else ([], pending)
+    # On a cold kernel cache the first run of each kind compiles: locally in a process of its
+    # own, on a stand-in stream, while the streams are built; on a cluster (whose caches are
+    # its own) as the first runs there.
+    first = first_of_each_kind(specs)[0] if not kernels_cached() else []
     if first and progress:
         print(COMPILING_MESSAGE, file=sys.stderr)
-    compiling = {kind_of(spec) for spec in first}
-    bar = _Progress(config.experiment.name, len(specs), done, progress)
+    # kind -> its background task, or None where the kind's first real run compiles it
+    in_background = backend == "local" and jobs > 1
+    compiling = {kind_of(s): i if in_background else None for i, s in enumerate(first)}
+    background = Background(compile_kind, [(s,) for s in first] if in_background else [])
+    with background:
+        streams = _build_streams(config, Path(streams_dir or out / "streams"), jobs, records)
+        _check_streams(config, streams)
+        hashes = {key: _stream_hash(path) for key, path in streams.items()}
 
-    def on_done(result: dict[str, Any]) -> None:
-        save(result)
-        compiling.discard(kind_of(result["spec"]))
-        bar.update(compiling=bool(compiling))
+        def finished(spec: Spec) -> bool:
+            path = out / "runs" / f"{spec.run_id}.parquet"
+            return path.exists() and row_is_done(path, fingerprint(spec, hashes[spec.stream_key]))
 
-    with _sigterm_as_interrupt(), contextlib.closing(bar):
-        if backend == "dask":  # the cluster's workers share no cache: compile, then the rest
-            _run_dask(first, streams, scheduler, on_done)
-            _run_dask(pending, streams, scheduler, on_done)
-        else:
-            # The rest start as workers free up, but none while a run of its kind compiles
-            # (it would compile the same kernels again, in another process).
-            _run_local(
-                first + pending,
-                streams,
-                jobs,
-                on_done,
-                ready=lambda spec: kind_of(spec) not in compiling,
-            )
-    _write_provenance(out, config, started=started, finished=utc_now(), **session)
-    results = read_results(out, specs)
-    write_parquet_atomic(results, out / "results.parquet")
-    return results
+        pending = [s for s in specs if not finished(s)]
+        pending.sort(key=lambda s: -s.cost)
+        done = len(specs) - len(pending)
+        if progress and done:
+            print(f"resuming: {done} of {len(specs)} runs already done in {out}", file=sys.stderr)
+        session = {"runs_already_done": done, "dataset_version": dataset.get("dataset_version")}
+        _write_provenance(out, config, started=started, finished=None, **session)
+
+        def save(result: dict[str, Any]) -> None:
+            rows = _rows(result)
+            if rows[0].get("degenerate"):
+                warnings.warn(f"{rows[0]['run_id']}: {rows[0]['degenerate']}", stacklevel=2)
+            for row in rows:
+                if records:
+                    row["stream_sha256"] = records[row["stream"]]["sha256"]
+                row |= dataset
+            _save_run(out, result, hashes)
+
+        bar = _Progress(config.experiment.name, len(specs), done, progress)
+
+        def ready(spec: Spec) -> bool:
+            """No run starts while its kind compiles (it would compile it again, elsewhere)."""
+            kind = kind_of(spec)
+            if compiling.get(kind) is not None and background.done(compiling[kind]):
+                del compiling[kind]
+            return kind not in compiling
+
+        def on_done(result: dict[str, Any]) -> None:
+            save(result)
+            kind = kind_of(result["spec"])
+            if kind in compiling and compiling[kind] is None:
+                del compiling[kind]
+            for kind, task in list(compiling.items()):
+                if task is not None and background.done(task):
+                    del compiling[kind]
+            bar.update(compiling=bool(compiling))
+
+        # Without background compilation, the first run of each kind goes first.
+        firsts, rest = first_of_each_kind(pending) if first and not in_background else ([], pending)
+        with _sigterm_as_interrupt(), contextlib.closing(bar):
+            if backend == "dask":  # the first runs compile before the rest start
+                _run_dask(firsts, streams, scheduler, on_done)
+                _run_dask(rest, streams, scheduler, on_done)
+            else:
+                _run_local(firsts + rest, streams, jobs, on_done, ready=ready if first else None)
+        _write_provenance(out, config, started=started, finished=utc_now(), **session)
+        results = read_results(out, specs)
+        write_parquet_atomic(results, out / "results.parquet")
+        return results

@@ -2,13 +2,14 @@
 
 numba compiles a kernel the first time a process calls it and caches the machine code on disk
 (``cache=True``; ``NUMBA_CACHE_DIR`` moves the cache). On a cold cache the first run of each
-kind (tile coding, SKC, real-valued SKC, Kanerva; the learner with each) compiles for tens of
-seconds; every later run, in any process, loads the code in milliseconds. So a sweep starts
-:func:`first_of_each_kind` first, spread over its workers so the kinds compile in parallel;
-other runs fill the free workers meanwhile, but none of a kind still compiling (see
-:func:`kind_of`), and the progress bar starts when nothing compiles any more (its rate and ETA
-then measure runs, not compilation). It says so when :func:`kernels_cached` is false. ``bento-gym warmup`` compiles every kernel
-that some configs use, ahead of time.
+kind (tile coding, SKC, real-valued SKC, Kanerva; the learner with each) compiles for seconds;
+every later run, in any process, loads the code in milliseconds. So a local sweep on a cold
+cache (:func:`kernels_cached` false, which it announces) starts :func:`compile_kind` on the
+first run of each kind (:func:`first_of_each_kind`), each in a process of its own, on a
+:func:`synthetic_stream`, while it builds the real streams; then its runs fill the workers,
+except runs of a kind still compiling (:func:`kind_of`), and its progress bar starts once
+nothing compiles any more (the bar's rate and ETA then measure runs, not compilation).
+``bento-gym warmup`` compiles every kernel that some configs use, ahead of time.
 """
 
 from __future__ import annotations
@@ -18,15 +19,22 @@ from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+import pandas as pd
+
+from bento_gym.arm import CONTROL_HZ
 from bento_gym.experiment.config import ExperimentConfig
 from bento_gym.experiment.grid import RunSpec, expand
+from bento_gym.signals import SIGNALS, signal_bounds
 
 __all__ = [
     "COMPILING_MESSAGE",
     "KERNEL_MODULES",
+    "compile_kind",
     "first_of_each_kind",
     "kernels_cached",
     "kind_of",
+    "synthetic_stream",
     "warmup",
 ]
 
@@ -88,6 +96,39 @@ def first_of_each_kind(specs: Iterable[Any]) -> tuple[list[Any], list[Any]]:
             chosen[kind] = spec
     first = set(map(id, chosen.values()))
     return [s for s in specs if id(s) in first], [s for s in specs if id(s) not in first]
+
+
+def synthetic_stream(spec: RunSpec, seed: int = 0) -> pd.DataFrame:
+    """A stand-in stream to compile ``spec``'s kernels on, without simulating one.
+
+    Every signal uniform in its physical range, at the control rate, long enough for the
+    calibration window: a run on it calls the kernels a run on a real stream calls, with the
+    same argument types.
+    """
+    n = int(CONTROL_HZ * (spec.calibration_seconds + 10.0))
+    rng = np.random.default_rng(seed)
+    low, high = signal_bounds(SIGNALS)
+    readings = {
+        name: rng.uniform(lo, hi, n) for name, lo, hi in zip(SIGNALS, low, high, strict=True)
+    }
+    return pd.DataFrame({"time": np.arange(n) / CONTROL_HZ} | readings)
+
+
+def compile_kind(spec: RunSpec) -> bool:
+    """Run ``spec`` once on :func:`synthetic_stream`, discarding the result: its kernels compile.
+
+    Returns:
+        Whether it ran. A run that needs what the stand-in lacks (a column no simulated
+        stream has, say) returns False: it compiles later, on its real stream, and reports
+        its own errors there.
+    """
+    from bento_gym.experiment.tasks import run_task
+
+    try:
+        run_task(spec, synthetic_stream(spec))
+    except Exception:  # only a warm-up: the real run reports what is wrong
+        return False
+    return True
 
 
 def warmup(configs: Sequence[ExperimentConfig], trials: int = 7) -> int:

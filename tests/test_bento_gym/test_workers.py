@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 from references.processes import gone
 
-from bento_gym.workers import run_pool
+from bento_gym.workers import Background, run_pool
 
 
 def square_or_die(x, marker):
@@ -59,10 +59,34 @@ def test_a_task_waits_until_it_is_ready():
     assert min(done[2][0], done[3][0]) >= done[0][1]  # waited for it, with a worker idle
 
 
-def test_a_task_never_ready_still_runs_when_nothing_else_can():
+def test_a_task_waits_for_readiness_even_with_every_worker_idle():
+    opens = time.time() + 0.3  # nothing is ready before, and nothing runs meanwhile
     done = {}
-    run_pool(timed_sleep, [(0.0,), (0.0,)], 2, done.__setitem__, print, ready=lambda i: False)
+    run_pool(
+        timed_sleep,
+        [(0.0,), (0.0,)],
+        2,
+        done.__setitem__,
+        print,
+        ready=lambda i: time.time() >= opens,
+    )
     assert sorted(done) == [0, 1]
+    assert min(start for start, _ in done.values()) >= opens
+
+
+def test_background_tasks_run_while_the_caller_works(tmp_path):
+    background = Background(timed_sleep, [(1.0,), (0.0,)])
+    try:
+        started = time.time()
+        while not background.done(1):
+            time.sleep(0.01)
+        assert not background.done(0)  # still sleeping: it runs beside the caller
+        while not background.done(0):
+            time.sleep(0.01)
+        assert time.time() - started >= 0.8
+    finally:
+        background.stop()
+    assert multiprocessing.active_children() == []
 
 
 DRIVER = """

@@ -9,6 +9,7 @@ from bento_gym.cli import main as cli_main
 from bento_gym.experiment import expand, load_config, run_experiment
 from bento_gym.experiment import runner as runner_module
 from bento_gym.experiment.warmup import COMPILING_MESSAGE, first_of_each_kind
+from bento_gym.workers import Background
 
 ROOT = Path(__file__).resolve().parents[3]
 TINY = """
@@ -60,6 +61,24 @@ def test_a_cold_cache_is_announced_and_its_runs_go_first(tmp_path, monkeypatch, 
     kinds = len(first_of_each_kind(expand(config))[0])
     assert kinds == 3  # tc, skc, real-valued skc; baselines compile nothing
     assert f"{kinds}/{len(reference)}" in err  # the bar starts after the compiling runs
+    assert list(cold["run_id"]) == list(reference["run_id"])
+    assert cold["mae"].tolist() == reference["mae"].tolist()
+
+
+def test_a_cold_cache_compiles_in_the_background_with_the_same_results(tmp_path, monkeypatch):
+    (tmp_path / "tiny.toml").write_text(TINY)
+    config = load_config(tmp_path / "tiny.toml")
+    reference = run_experiment(config, tmp_path / "warm", jobs=1, progress=False)
+    started = []
+
+    def background(fn, tasks):
+        started.extend(tasks)
+        return Background(fn, tasks)
+
+    monkeypatch.setattr(runner_module, "kernels_cached", lambda: False)
+    monkeypatch.setattr(runner_module, "Background", background)
+    cold = run_experiment(config, tmp_path / "cold", jobs=2, progress=False)
+    assert [s for (s,) in started] == first_of_each_kind(expand(config))[0]
     assert list(cold["run_id"]) == list(reference["run_id"])
     assert cold["mae"].tolist() == reference["mae"].tolist()
 
