@@ -316,7 +316,8 @@ def _shared_legend(fig: Figure, axes: list) -> None:
             entries.setdefault(label, handle)
         if ax.get_legend() is not None:
             ax.get_legend().remove()
-    fig.legend(entries.values(), entries.keys(), loc="outside right upper", fontsize="small")
+    # Centred on the right: the title, centred above the figure, can run into a legend at the top.
+    fig.legend(entries.values(), entries.keys(), loc="outside right center", fontsize="small")
 
 
 def _fig4(
