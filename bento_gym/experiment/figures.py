@@ -45,7 +45,7 @@ import numpy as np
 import pandas as pd
 import seaborn as sns
 from matplotlib.figure import Figure
-from matplotlib.ticker import FuncFormatter, NullFormatter
+from matplotlib.ticker import FuncFormatter
 
 from agents import plot_predictions
 from bento_gym.experiment.baselines import BASELINES
@@ -261,13 +261,21 @@ def _annotate_tc(ax: object, best: pd.DataFrame, metric: str) -> None:
         )
 
 
+def _leading_digit(value: float) -> int:
+    """The first significant digit of a positive number (2 for 0.02, 200 and 250)."""
+    return int(f"{value:e}"[0])
+
+
 def _time_axis(ax: object, steps: pd.Series) -> None:
     """Crop the log time axis to the data; mark the budget as a line, or as text off-scale."""
     low, high = float(steps.min()), float(steps.max())
     ax.set_ylim(low / 1.6, high * 1.6)
     plain = FuncFormatter(lambda value, _: f"{value:g}")
     ax.yaxis.set_major_formatter(plain)
-    ax.yaxis.set_minor_formatter(plain if high / low < 20 else NullFormatter())
+    # Every minor tick labelled on a short axis; on a longer one only 2x and 5x a power of ten
+    # (an axis spanning barely more than a decade would otherwise show one number).
+    some = FuncFormatter(lambda value, _: f"{value:g}" if _leading_digit(value) in (2, 5) else "")
+    ax.yaxis.set_minor_formatter(plain if high / low < 20 else some)
     if _STEP_BUDGET_US <= high * 1.6:
         ax.axhline(_STEP_BUDGET_US, color="tab:blue", linestyle="--")
         return
