@@ -1,8 +1,11 @@
 """Process inspection through ``/proc`` (Linux), for the tests that check no worker survives."""
 
+import os
+import signal
+import time
 from pathlib import Path
 
-__all__ = ["children", "gone"]
+__all__ = ["children", "gone", "survivors"]
 
 
 def children(pid):
@@ -21,3 +24,14 @@ def gone(pid):
     except FileNotFoundError:
         return True
     return state in ("Z", "X")
+
+
+def survivors(pids, seconds=5.0):
+    """The ``pids`` still running after ``seconds`` (killed, so a failing test cleans up)."""
+    deadline = time.monotonic() + seconds
+    while not all(gone(pid) for pid in pids) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    alive = [pid for pid in pids if not gone(pid)]
+    for pid in alive:
+        os.kill(pid, signal.SIGKILL)
+    return alive

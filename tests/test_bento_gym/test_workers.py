@@ -9,7 +9,7 @@ import time
 from pathlib import Path
 
 import pytest
-from references.processes import gone
+from references.processes import gone, survivors
 
 from bento_gym.workers import Background, run_pool
 
@@ -116,10 +116,4 @@ def test_kill_9_of_the_driver_leaves_no_worker(tmp_path):
     assert all(not gone(pid) for pid in pids)
     os.kill(driver.pid, signal.SIGKILL)
     driver.wait()
-    deadline = time.monotonic() + 5
-    while not all(gone(pid) for pid in pids) and time.monotonic() < deadline:
-        time.sleep(0.05)
-    survivors = [pid for pid in pids if not gone(pid)]
-    for pid in survivors:
-        os.kill(pid, signal.SIGKILL)
-    assert not survivors
+    assert not survivors(pids)

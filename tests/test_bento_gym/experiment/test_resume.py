@@ -9,7 +9,7 @@ import time
 
 import pandas as pd
 import pytest
-from references.processes import children, gone
+from references.processes import children, survivors
 
 from bento_gym.experiment import TIMING_COLUMNS, identity, load_config, run_experiment, runner
 from bento_gym.files import exclusive_dir
@@ -204,13 +204,7 @@ def test_kill_9_of_a_sweep_leaves_no_worker(base):
         time.sleep(0.02)
     os.kill(driver.pid, signal.SIGKILL)
     driver.wait()
-    deadline = time.monotonic() + 5
-    while not all(gone(pid) for pid in workers) and time.monotonic() < deadline:
-        time.sleep(0.05)
-    survivors = [pid for pid in workers if not gone(pid)]
-    for pid in survivors:
-        os.kill(pid, signal.SIGKILL)
-    assert not survivors
+    assert not survivors(workers)
 
 
 def test_figures_skip_failed_rows_and_print_names_verbatim(base, monkeypatch):
