@@ -559,6 +559,21 @@ def _round_up32(v):  # pragma: no cover - compiled
     return r
 
 
+@njit(cache=CACHE)
+def _collect_all(g, K, thr, cand, cand_ix, flags, n_block):  # pragma: no cover - compiled
+    """Collect every ``g_i <= thr`` of ``g[:K]`` (see ``_collect``), ``n_block`` at a time.
+
+    Returns the count, or -1 when the buffers might not hold them all.
+    """
+    m = np.int64(0)
+    for start in range(0, K, n_block):
+        stop = min(start + n_block, K)
+        m = _collect(g[start:stop], stop - start, start, thr, cand, cand_ix, m, flags)
+        if m < 0:
+            return -1
+    return m
+
+
 @njit(cache=CACHE, inline="always")
 def _filtered_candidates(g, K, c, thr, margin, cand, cand_ix, work, flags, n_block):
     # pragma: no cover - compiled
@@ -569,23 +584,15 @@ def _filtered_candidates(g, K, c, thr, margin, cand, cand_ix, work, flags, n_blo
     ``g`` when that limit exceeds ``thr``). Returns their count (>= c), or -1 when the
     buffers did not suffice or fewer than c qualified (the caller then falls back).
     """
-    m = np.int64(0)
-    for start in range(0, K, n_block):
-        stop = min(start + n_block, K)
-        m = _collect(g[start:stop], stop - start, start, thr, cand, cand_ix, m, flags)
-        if m < 0:
-            return -1
-    if m < c:
+    m = _collect_all(g, K, thr, cand, cand_ix, flags, n_block)
+    if m < c:  # also when the buffers did not suffice (-1)
         return -1
     gamma = _kth_smallest(cand, m, c, work)
     limit = _round_up32(np.float64(gamma) + 2.0 * margin)
     if limit > thr:  # rare: a prototype outside the first collection may still qualify
-        m = np.int64(0)
-        for start in range(0, K, n_block):
-            stop = min(start + n_block, K)
-            m = _collect(g[start:stop], stop - start, start, limit, cand, cand_ix, m, flags)
-            if m < 0:
-                return -1
+        m = _collect_all(g, K, limit, cand, cand_ix, flags, n_block)
+        if m < 0:
+            return -1
     kept = np.uint64(0)
     for i in range(m):
         cand_ix[kept] = cand_ix[i]
