@@ -80,6 +80,14 @@ OK, BAD_INDEX, BAD_VALUE, BAD_CUMULANT, BAD_GAMMA, NOT_STARTED, NEED_ROOM = rang
 
 _JIT = {"cache": CACHE, "error_model": "numpy"}
 
+STATE_TYPES = (
+    numba.types.Array(numba.float64, 2, "C"),
+    numba.types.Array(numba.float64, 2, "C"),
+    numba.types.Array(numba.float64, 3, "C"),
+    numba.types.Array(numba.int64, 3, "C"),
+)
+"""numba types of a learner's ``rec``, ``hist``, ``st`` and ``it``, for explicit signatures."""
+
 
 @numba.njit(inline="always", **_JIT)
 def _any(a):

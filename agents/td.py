@@ -66,7 +66,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 from numba import types
 
-from agents._kernels import _step_one
+from agents._kernels import STATE_TYPES, _step_one
 from agents._state import EMPTY, Group, TraceGroups, cumulant_array
 from agents._validation import (
     check_alpha,
@@ -93,19 +93,9 @@ def _step_entry() -> Callable:
     Calling the entry point of one signature skips numba's per-call type dispatch (about half
     of a step from Python); the caller passes exactly these types (checked on the fast path).
     """
-    f64, i64 = types.float64, types.int64
-    return _step_one.compile(
-        (
-            types.Array(f64, 2, "C"),
-            types.Array(f64, 2, "C"),
-            types.Array(f64, 3, "C"),
-            types.Array(i64, 3, "C"),
-            types.Array(i64, 1, "A"),
-            types.Array(f64, 1, "A"),
-            f64,
-            f64,
-        )
-    )
+    f64 = types.float64
+    indices, values = types.Array(types.int64, 1, "A"), types.Array(f64, 1, "A")
+    return _step_one.compile((*STATE_TYPES, indices, values, f64, f64))
 
 
 class SharedTraceTD:

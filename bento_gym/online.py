@@ -18,7 +18,7 @@ import numpy as np
 from numba import njit, types
 
 from agents import TrueOnlineTD
-from agents._kernels import _step_one
+from agents._kernels import STATE_TYPES, _step_one
 from agents._state import EMPTY
 from agents._validation import check_real, check_unit
 from bento_gym.jit import CACHE
@@ -48,16 +48,8 @@ def _skc_td_step(
 @functools.cache
 def _entry(precision: str) -> Callable:
     """``_skc_td_step`` compiled (or loaded from cache) for a coder of ``precision``."""
-    f64, i64 = types.float64, types.int64
-    learner = (
-        types.Array(f64, 2, "C"),
-        types.Array(f64, 2, "C"),
-        types.Array(f64, 3, "C"),
-        types.Array(i64, 3, "C"),
-        types.Array(f64, 1, "A"),
-        f64,
-        f64,
-    )
+    f64 = types.float64
+    learner = (*STATE_TYPES, types.Array(f64, 1, "A"), f64, f64)
     return _skc_td_step.compile(_skc_signature(precision) + learner)
 
 
