@@ -469,21 +469,27 @@ def _sweep(
 
         bar = _Progress(config.experiment.name, len(specs), done, progress)
 
+        def still_compiling(kind: Any, finished: bool = False) -> bool:
+            """Whether ``kind`` still compiles.
+
+            It is forgotten once its background task is done or, with none, once a run of it
+            has ``finished``.
+            """
+            if kind in compiling:
+                task = compiling[kind]
+                if finished if task is None else background.done(task):
+                    del compiling[kind]
+            return kind in compiling
+
         def ready(spec: Spec) -> bool:
             """No run starts while its kind compiles (it would compile it again, elsewhere)."""
-            kind = kind_of(spec)
-            if compiling.get(kind) is not None and background.done(compiling[kind]):
-                del compiling[kind]
-            return kind not in compiling
+            return not still_compiling(kind_of(spec))
 
         def on_done(result: dict[str, Any]) -> None:
             save(result)
-            kind = kind_of(result["spec"])
-            if kind in compiling and compiling[kind] is None:
-                del compiling[kind]
-            for kind, task in list(compiling.items()):
-                if task is not None and background.done(task):
-                    del compiling[kind]
+            still_compiling(kind_of(result["spec"]), finished=True)
+            for kind in list(compiling):
+                still_compiling(kind)
             bar.update(compiling=bool(compiling))
 
         # Without background compilation, the first run of each kind goes first.
