@@ -131,14 +131,15 @@ def compile_kind(spec: RunSpec) -> bool:
     return True
 
 
-def warmup(configs: Sequence[ExperimentConfig], trials: int = 7) -> int:
+def warmup(configs: Sequence[ExperimentConfig]) -> int:
     """Compile every kernel the runs of ``configs`` use, in this process (cached on disk).
 
-    Runs one run of each kind on a short simulated stream and discards its result.
+    Simulates a one-trial stream (the simulator's kernels), then runs one run of each kind on
+    a :func:`synthetic_stream` (as a cold sweep does) and discards the results; a run's error
+    propagates.
 
     Args:
         configs: Validated configs.
-        trials: Trials of the stream warmed up on (long enough for calibration bounds).
 
     Returns:
         The number of runs it took.
@@ -147,7 +148,7 @@ def warmup(configs: Sequence[ExperimentConfig], trials: int = 7) -> int:
     from bento_gym.recording import record_stream
 
     first, _ = first_of_each_kind(s for config in configs for s in expand(config))
-    stream = record_stream(0, trials)
+    record_stream(0, 1)
     for spec in first:
-        run_task(spec, stream)
+        run_task(spec, synthetic_stream(spec))
     return len(first)
