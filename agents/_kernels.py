@@ -330,22 +330,6 @@ def _scatter(st, layout, cols, out):
 
 
 @numba.njit(**_JIT)
-def _start_all(rec, hist, st, it, layout, cols, idx, val, out):
-    """Validate, then start every group in the state ``idx``; returns an error code."""
-    idx, val = _any(idx), _any(val)
-    if _no_room(hist, it, idx.shape[0]):
-        return NEED_ROOM
-    code = _check_features(idx, val, rec.shape[0])
-    if code != OK:
-        return code
-    for grp in range(layout.shape[0]):
-        lay = layout[grp]
-        _start(rec, hist, st[grp], it[grp], lay[REC_BASE], lay[HIST_BASE], lay[N_COLS], idx, val)
-    _scatter(st, layout, cols, out)
-    return OK
-
-
-@numba.njit(**_JIT)
 def _step_all(rec, hist, st, it, layout, cols, idx, val, cums, gammas, out):
     """One transition of every group, atomic: everything is validated before any group learns.
 

@@ -150,13 +150,27 @@ class TraceGroups:
 
     # -- learning -------------------------------------------------------------------------
     def start(self, idx: np.ndarray, val: np.ndarray) -> np.ndarray:
-        """Enter a first state in every group; the predictions (a view, overwritten later)."""
-        tail = (self.layout, self.cols, idx, val, self.out)
-        code = kn._start_all(self.rec, self.hist, self.st, self.it, *tail)
-        if code == kn.NEED_ROOM:
-            self.reserve(2, idx.shape[0])
-            code = kn._start_all(self.rec, self.hist, self.st, self.it, *tail)
-        self.raise_for(code)
+        """Enter a first state in every group; the predictions (a view, overwritten later).
+
+        A one-row :func:`agents._kernels._run_all` from unstarted groups: one compiled entry
+        point fewer than a kernel of its own (seconds less compiling on a cold cache).
+        """
+        if idx.size and (idx.min() < 0 or idx.max() >= self.n):
+            self.raise_for(kn.BAD_INDEX)
+        if not np.isfinite(val).all():
+            self.raise_for(kn.BAD_VALUE)
+        self.reserve(2, idx.shape[0])
+        counters = self.it[:, kn.COUNTERS]
+        restarted = counters[:, kn.STARTED] == 1
+        counters[:, kn.STARTED] = 0
+        offsets = np.array([0, idx.shape[0]], dtype=np.int64)
+        no_inputs = np.zeros((1, max(self.n_out, len(self.layout))))
+        kn._run_all(
+            self.rec, self.hist, self.st, self.it, self.layout, self.cols,
+            np.ascontiguousarray(idx), offsets, np.ascontiguousarray(val), no_inputs,
+            no_inputs, self.out[None],
+        )  # fmt: skip
+        counters[restarted, kn.TIME] += 1  # a restart is a step in time (as in ``_start``)
         self.started = True
         return self.out
 
