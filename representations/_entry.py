@@ -8,7 +8,9 @@ The batch kernels call the online kernel on rows ``X[r]`` and ``out[r]``. Compil
 C-contiguous 2-D arrays, those rows would be C-contiguous, and numba would compile the online
 kernel, with every kernel under it, a second time for them (about 10 s on a cold cache). So a
 batch kernel is compiled for 2-D arrays of any layout (:func:`batch_signature`): its rows then
-have the online signature's types, and one specialization serves both paths.
+have the online signature's types, and one specialization serves both paths. (Selective
+Kanerva coding has no batch kernel: its batch path calls the online entry point row by row, a
+microsecond per row against an encode of several, and a cold cache compiles its tree once.)
 """
 
 from __future__ import annotations

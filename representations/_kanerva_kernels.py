@@ -49,7 +49,7 @@ from numba.cpython.unsafe.numbers import trailing_zeros
 from ._scaling import _clip_scaled
 from .config import CACHE, FASTMATH, FILTER_FASTMATH
 
-__all__ = ["_kanerva_batch", "_kanerva_encode", "_skc_batch", "_skc_encode"]
+__all__ = ["_kanerva_batch", "_kanerva_encode", "_skc_encode"]
 
 _INSERTION_RUN = 16
 _BISECTIONS = 10
@@ -690,15 +690,3 @@ def _skc_select(u, g, protos, iparams, fbuf, ibuf, out):  # pragma: no cover - c
     if real:
         _stable_sort_pairs(dist, out, c, tmp, tmp_ix)
     return status
-
-
-@njit(cache=CACHE, fastmath=FASTMATH)
-def _skc_batch(X, fparams, protos, iparams, fbuf, ibuf, out):  # pragma: no cover - compiled
-    """Encode each row of ``X`` into ``out[r]``; return the number of exact fallback passes."""
-    fallbacks = 0
-    for r in range(X.shape[0]):
-        status = _skc_encode(X[r], fparams, protos, iparams, fbuf, ibuf, out[r])
-        if status < 0:
-            return -1
-        fallbacks += status
-    return fallbacks

@@ -18,8 +18,8 @@ from collections.abc import Sequence
 import numpy as np
 from numba import types
 
-from ._entry import F64_ANY, I64_ANY, array, batch_signature, entry_point
-from ._kanerva_kernels import _kanerva_batch, _kanerva_encode, _skc_batch, _skc_encode
+from ._entry import F64_ANY, I64_ANY, array, entry_point
+from ._kanerva_kernels import _kanerva_batch, _kanerva_encode, _skc_encode
 from ._validation import (
     as_batch,
     as_observation,
@@ -335,10 +335,16 @@ class SelectiveKanervaCoder(_PrototypeCoder):
         """Active indices of each row of ``X`` (T, d) as (T, c), or ``(indices, values)``."""
         X = as_batch(X, self.low.size)
         out = np.empty((X.shape[0], self.c), dtype=np.int64)
-        encode_batch = entry_point(_skc_batch, batch_signature(_skc_signature(self.precision)))
-        self.fallbacks += encode_batch(
-            X, self._fparams, self._protos, self._iparams, self._fbuf, self._ibuf, out
-        )
+        # Row by row through the online entry point: a compiled batch kernel would be a second
+        # entry point over the whole SKC tree (a second or more of compiling on a cold cache)
+        # to save about a microsecond per row, a few percent of an encode.
+        encode = self._encode
+        scratch = (self._fparams, self._protos, self._iparams, self._fbuf, self._ibuf)
+        for r in range(X.shape[0]):
+            status = encode(X[r], *scratch, out[r])
+            if status < 0:
+                raise_status(status, X[r], self.low.size)
+            self.fallbacks += status
         if self.real_valued:
             return out, np.broadcast_to(self.values, out.shape).copy()
         return out
