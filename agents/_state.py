@@ -8,10 +8,12 @@ key, all stepped by one compiled call.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Sequence
 from typing import NamedTuple
 
 import numpy as np
+from numba import types
 
 from agents import _kernels as kn
 from agents._validation import as_indices, as_values, series, stream_indices
@@ -29,6 +31,21 @@ _MESSAGES = {
     kn.BAD_GAMMA: "gamma must lie in [0, 1]",
     kn.NOT_STARTED: "step() before start(): call start(indices) for the first state",
 }
+
+
+@functools.cache
+def run_entry() -> Callable:
+    """:func:`agents._kernels._run_all` compiled (or loaded from cache) for its one signature.
+
+    Every array C-contiguous (the callers make them so): one specialization serves
+    :meth:`TraceGroups.run` and :meth:`TraceGroups.start`, whatever arrays their callers pass
+    (read-only ones included; the kernel only reads its inputs).
+    """
+    i64, f64 = types.int64, types.float64
+    table = (types.Array(i64, 2, "C"), types.Array(i64, 1, "C"))  # layout, cols
+    rows = (types.Array(i64, 1, "C"),) * 2 + (types.Array(f64, 1, "C"),)  # flat, offsets, values
+    per_row = (types.Array(f64, 2, "C"),) * 3  # cumulants, gammas, out
+    return kn._run_all.compile((*kn.STATE_TYPES, *table, *rows, *per_row))
 
 
 class Group(NamedTuple):
@@ -55,7 +72,7 @@ class TraceGroups:
         self.n = n_features
         n_cols = np.array([g.n_cols for g in groups], dtype=np.int64)
         self.n_out = int(n_cols.sum())
-        self.cols = np.arange(self.n_out) if cols is None else np.asarray(cols, np.int64)
+        self.cols = np.ascontiguousarray(np.arange(self.n_out) if cols is None else cols, np.int64)
         widths = 2 + n_cols
         layout = np.zeros((len(groups), kn.N_LAYOUT), dtype=np.int64)
         layout[:, kn.REC_BASE] = np.concatenate([[0], np.cumsum(widths)[:-1]])
@@ -165,7 +182,7 @@ class TraceGroups:
         counters[:, kn.STARTED] = 0
         offsets = np.array([0, idx.shape[0]], dtype=np.int64)
         no_inputs = np.zeros((1, max(self.n_out, len(self.layout))))
-        kn._run_all(
+        run_entry()(
             self.rec, self.hist, self.st, self.it, self.layout, self.cols,
             np.ascontiguousarray(idx), offsets, np.ascontiguousarray(val), no_inputs,
             no_inputs, self.out[None],
@@ -227,6 +244,7 @@ class TraceGroups:
         ``gammas_of`` returns the validated (T, groups) continuations for a stream of T states.
         """
         flat, offsets, shape = stream_indices(indices)
+        flat, offsets = np.ascontiguousarray(flat), np.ascontiguousarray(offsets)
         n_steps = offsets.shape[0] - 1
         if flat.size and (flat.min() < 0 or flat.max() >= self.n):
             raise ValueError(f"indices must lie in [0, n_features={self.n})")
@@ -235,7 +253,7 @@ class TraceGroups:
             flat_val = EMPTY
         else:
             self.kind(False)
-            flat_val = as_values(values, shape).reshape(-1)
+            flat_val = np.ascontiguousarray(as_values(values, shape).reshape(-1))
             if not np.isfinite(flat_val).all():
                 raise ValueError("values must be finite")
         cs = np.asarray(cumulants)
@@ -257,7 +275,7 @@ class TraceGroups:
         self.started = True
         done = 0
         while True:
-            done += kn._run_all(
+            done += run_entry()(
                 self.rec, self.hist, self.st, self.it, self.layout, self.cols, flat,
                 offsets[done:], flat_val, cs[done:], gammas[done:], out[done:],
             )  # fmt: skip
