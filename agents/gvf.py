@@ -20,10 +20,11 @@ matrix: all 25 signals at several time scales cost a few traces, not 75 learners
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
+from agents._kernels import _run_all, _step_all
 from agents._state import Group, TraceGroups
 from agents._validation import (
     check_alpha,
@@ -202,6 +203,9 @@ class Horde:
     Args:
         gvfs: The questions, all with the same ``n_features``.
     """
+
+    kernels: ClassVar[tuple[Any, ...]] = (_step_all, _run_all)
+    """The numba kernels it calls, roots of their call trees (compiled on first use, cached)."""
 
     def __init__(self, gvfs: Sequence[GVF]) -> None:
         gvfs = list(gvfs)

@@ -62,11 +62,12 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Callable, Sequence
+from typing import Any, ClassVar
 
 import numpy as np
 from numba import types
 
-from agents._kernels import STATE_TYPES, _step_one
+from agents._kernels import STATE_TYPES, _run_all, _step_one
 from agents._state import EMPTY, Group, TraceGroups, cumulant_array
 from agents._validation import (
     check_alpha,
@@ -270,6 +271,9 @@ class TrueOnlineTD:
         lam: Trace decay lambda in [0, 1]; the paper uses 0.99.
         alpha_per_active: Divide ``alpha`` by the number of active indices of each state.
     """
+
+    kernels: ClassVar[tuple[Any, ...]] = (_step_one, _run_all)
+    """The numba kernels it calls, roots of their call trees (compiled on first use, cached)."""
 
     def __init__(
         self, n_features: int, *, alpha: float, lam: float, alpha_per_active: bool = False

@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 import numbers
 from collections.abc import Sequence
+from typing import Any, ClassVar
 
 import numpy as np
 from numba import types
@@ -142,6 +143,9 @@ class KanervaCoder(_PrototypeCoder):
     ``indices_flat[offsets[t]:offsets[t + 1]]``.
     """
 
+    kernels: ClassVar[tuple[Any, ...]] = (_kanerva_encode, _kanerva_batch)
+    """The numba kernels it calls, roots of their call trees (compiled on first use, cached)."""
+
     n_active = None
 
     def __init__(
@@ -232,6 +236,9 @@ class SelectiveKanervaCoder(_PrototypeCoder):
     prototypes (two layouts and their norms), scratch of a few times c plus 4 K bytes of
     filter values, and K distances touched only by that exact pass.
     """
+
+    kernels: ClassVar[tuple[Any, ...]] = (_skc_encode,)
+    """The numba kernels it calls, roots of their call trees (compiled on first use, cached)."""
 
     def __init__(
         self,

@@ -31,6 +31,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from itertools import zip_longest
+from typing import Any, ClassVar
 
 import numpy as np
 from numba import types
@@ -92,6 +93,9 @@ class TileCoder:
     allocates nothing. Observations outside ``[low, high]`` (including +-inf) are clipped to
     the bounds; NaN raises ``ValueError``.
     """
+
+    kernels: ClassVar[tuple[Any, ...]] = (_tc_encode, _tc_encode_batch)
+    """The numba kernels it calls, roots of their call trees (compiled on first use, cached)."""
 
     def __init__(
         self,

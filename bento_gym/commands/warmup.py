@@ -23,17 +23,18 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
-    """Load the configs, then run one run of each kind of each on a short stream."""
-    from bento_gym.experiment import load_config
-    from bento_gym.experiment.warmup import COMPILING_MESSAGE, kernels_cached, warmup
+    """Load the configs, then compile every unit of kernels their runs use."""
+    from bento_gym.experiment import expand, load_config
+    from bento_gym.experiment.warmup import COMPILING_MESSAGE, cold_units, warmup
 
     paths = args.configs or sorted(str(p) for p in Path("configs").glob("*.toml"))
     if not paths:
         raise ValueError("configs: none given and no configs/*.toml here; name a config file")
     configs = [load_config(p) for p in paths]
-    print(COMPILING_MESSAGE if not kernels_cached() else "kernels cached; checking each kind")
+    cold = cold_units(s for config in configs for s in expand(config))
+    print(COMPILING_MESSAGE if cold else "kernels cached; loading each unit")
     start = time.perf_counter()
-    kinds = warmup(configs)
-    print(f"{kinds} kinds of run warmed up for {len(paths)} configs in "
-          f"{time.perf_counter() - start:.1f} s")  # fmt: skip
+    units = warmup(configs)
+    print(f"{units} units of kernels ready for {len(paths)} configs "
+          f"({len(cold)} compiled) in {time.perf_counter() - start:.1f} s")  # fmt: skip
     return 0

@@ -95,6 +95,9 @@ class Representation:
     configurations share a feature count, e.g. tile coding's tiles x tilings), if any."""
     suggest: Callable[[Any, np.ndarray], str] | None = None
     """``(coder, observations) ->`` a fix for a coder that activates no feature, if it has one."""
+    kernels: tuple[Any, ...] = ()
+    """The numba kernels its coder calls (the coder class's ``kernels``): representations with
+    the same kernels compile them once, and an on-disk cache holding them all is warm."""
 
 
 REPRESENTATIONS: dict[str, Representation] = {}
@@ -262,6 +265,7 @@ register(
             "offsets": "asymmetric",
         },
         check=_check_tc,
+        kernels=TileCoder.kernels,
     )
 )
 
@@ -323,6 +327,7 @@ def _skc(name: str, label: str, real_valued: bool) -> Representation:
             "seed": seed,
         },
         check=_check_skc,
+        kernels=SelectiveKanervaCoder.kernels,
     )
 
 
@@ -368,6 +373,7 @@ register(
             f"radius {suggest_radius(coder, x):.3g} (activates about "
             f"{SUGGESTED_FRACTION:.1%} of the prototypes on the first observations)"
         ),
+        kernels=KanervaCoder.kernels,
     )
 )
 

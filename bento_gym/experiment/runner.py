@@ -67,13 +67,7 @@ from bento_gym.experiment.identity import (
 )
 from bento_gym.experiment.sources import file_records, resolve_streams
 from bento_gym.experiment.tasks import run_task
-from bento_gym.experiment.warmup import (
-    COMPILING_MESSAGE,
-    compile_kind,
-    first_of_each_kind,
-    kernels_cached,
-    kind_of,
-)
+from bento_gym.experiment.warmup import COMPILING_MESSAGE, cold_units, compile_unit, units_of
 from bento_gym.files import atomic_path, clean_stale_temps, exclusive_dir, write_parquet_atomic
 from bento_gym.provenance import experiment_provenance, utc_now
 from bento_gym.streams import read_stream, read_stream_metadata
@@ -430,16 +424,16 @@ def _sweep(
         seeds, files = config.streams.seeds, config.streams.files
         what = f"{len(seeds)} x {config.streams.trials} trials (simulated once, cached)"
         print(f"streams: {f'{len(files)} file(s)' if files else what}", file=sys.stderr)
-    # On a cold kernel cache the first run of each kind compiles: locally in a process of its
-    # own, on a stand-in stream, while the streams are built; on a cluster (whose caches are
-    # its own) as the first runs there.
-    first = first_of_each_kind(specs)[0] if not kernels_cached() else []
-    if first and progress:
+    # On a cold kernel cache each unit of kernels compiles (see warmup): locally in a process
+    # of its own while the streams are built; on a cluster (whose caches are its own) in the
+    # first runs there.
+    cold = cold_units(specs)
+    if cold and progress:
         print(COMPILING_MESSAGE, file=sys.stderr)
-    # kind -> its background task, or None where the kind's first real run compiles it
+    # unit -> its background task, or None where the first real run with it compiles it
     in_background = backend == "local" and jobs > 1
-    compiling = {kind_of(s): i if in_background else None for i, s in enumerate(first)}
-    background = Background(compile_kind, [(s,) for s in first] if in_background else [])
+    compiling = {unit: i if in_background else None for i, unit in enumerate(cold)}
+    background = Background(compile_unit, list(cold.items()) if in_background else [])
     with background:
         streams = _build_streams(config, Path(streams_dir or out / "streams"), jobs, records)
         _check_streams(config, streams)
@@ -469,37 +463,40 @@ def _sweep(
 
         bar = _Progress(config.experiment.name, len(specs), done, progress)
 
-        def still_compiling(kind: Any, finished: bool = False) -> bool:
-            """Whether ``kind`` still compiles.
+        def still_compiling(unit: Any, finished: bool = False) -> bool:
+            """Whether ``unit`` still compiles.
 
-            It is forgotten once its background task is done or, with none, once a run of it
-            has ``finished``.
+            It is forgotten once its background task is done or, with none, once a run with
+            it has ``finished``.
             """
-            if kind in compiling:
-                task = compiling[kind]
+            if unit in compiling:
+                task = compiling[unit]
                 if finished if task is None else background.done(task):
-                    del compiling[kind]
-            return kind in compiling
+                    del compiling[unit]
+            return unit in compiling
 
         def ready(spec: Spec) -> bool:
-            """No run starts while its kind compiles (it would compile it again, elsewhere)."""
-            return not still_compiling(kind_of(spec))
+            """No run starts while a unit of it compiles (it would compile it again, elsewhere)."""
+            return not any(still_compiling(unit) for unit in units_of(spec))
 
         def on_done(result: dict[str, Any]) -> None:
             save(result)
-            still_compiling(kind_of(result["spec"]), finished=True)
-            for kind in list(compiling):
-                still_compiling(kind)
+            for unit in units_of(result["spec"]):
+                still_compiling(unit, finished=True)
+            for unit in list(compiling):
+                still_compiling(unit)
             bar.update(compiling=bool(compiling))
 
-        # Without background compilation, the first run of each kind goes first.
-        firsts, rest = first_of_each_kind(pending) if first and not in_background else ([], pending)
+        # Without background compilation, a run that compiles each cold unit goes first.
+        compilers = {id(s) for s in cold.values()} if not in_background else set()
+        firsts = [s for s in pending if id(s) in compilers]
+        rest = [s for s in pending if id(s) not in compilers]
         with _sigterm_as_interrupt(), contextlib.closing(bar):
             if backend == "dask":  # the first runs compile before the rest start
                 _run_dask(firsts, streams, scheduler, on_done)
                 _run_dask(rest, streams, scheduler, on_done)
             else:
-                _run_local(firsts + rest, streams, jobs, on_done, ready=ready if first else None)
+                _run_local(firsts + rest, streams, jobs, on_done, ready=ready if cold else None)
         _write_provenance(out, config, started=started, finished=utc_now(), **session)
         results = read_results(out, specs)
         write_parquet_atomic(results, out / "results.parquet")

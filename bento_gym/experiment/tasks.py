@@ -54,7 +54,7 @@ from bento_gym.streams import read_stream
 from bento_gym.timing import summarize_ns
 from representations import Coder
 
-__all__ = ["TIMING_COLUMNS", "calibration_bounds", "run_task"]
+__all__ = ["TIMING_COLUMNS", "calibration_bounds", "make_learner", "run_task"]
 
 TIMING_COLUMNS: tuple[str, ...] = (
     "encode_median_us",
@@ -77,7 +77,8 @@ def _load_stream(stream: pd.DataFrame | str | Path, signals: tuple[str, ...]) ->
     return _read_stream_once(str(Path(stream).resolve()), signals)
 
 
-def _make_learner(spec: RunSpec, n_features: int) -> TrueOnlineTD:
+def make_learner(spec: RunSpec, n_features: int) -> TrueOnlineTD:
+    """A fresh learner of ``spec``'s GVF over ``n_features`` features."""
     return TrueOnlineTD(
         n_features,
         alpha=spec.gvf.alpha,
@@ -250,12 +251,12 @@ def run_task(spec: RunSpec | BaselineSpec, stream: pd.DataFrame | str | Path) ->
     coder = spec.entry.build(low, high, spec.coder_params)
 
     indices, values = coder.features_batch(x)
-    learner = _make_learner(spec, coder.n_features)
+    learner = make_learner(spec, coder.n_features)
     gamma = spec.gvf.gamma
     predictions = learner.run(indices, cumulants, gamma, values=values)
     returns = realised_return(cumulants, gamma)
     metrics, trace, log = _score(spec, df, predictions, cumulants, returns)
-    fresh = _make_learner(spec, coder.n_features)
+    fresh = make_learner(spec, coder.n_features)
     timing = _time_online(spec, coder, x, fresh, lambda t: (cumulants[t], gamma))
 
     active = mean_active(spec.entry, indices)

@@ -1,27 +1,27 @@
-"""First-run compilation: is the kernel cache warm, which runs compile what, and warming it up.
+"""First-run compilation: which kernels the runs compile, whether they are cached, warming up.
 
 numba compiles a kernel the first time a process calls it and caches the machine code on disk
-(``cache=True``; ``NUMBA_CACHE_DIR`` moves the cache). On a cold cache the first run of each
-kind (tile coding, SKC, real-valued SKC, Kanerva; the learner with each) compiles for seconds;
-every later run, in any process, loads the code in milliseconds. So a local sweep on a cold
-cache (:func:`kernels_cached` false, which it announces) starts :func:`compile_kind` on the
-first run of each kind (:func:`first_of_each_kind`), each in a process of its own, on a
-:func:`synthetic_stream`, while it builds the real streams; then its runs fill the workers,
-except runs of a kind still compiling (:func:`kind_of`), and its progress bar starts once
-nothing compiles any more (the bar's rate and ETA then measure runs, not compilation).
-``bento-gym warmup`` compiles every kernel that some configs use, ahead of time.
+(``cache=True``; ``NUMBA_CACHE_DIR`` moves the cache). On a cold cache a run compiles for
+seconds; every later run, in any process, loads the code in milliseconds. What runs compile
+comes in *units* that compile apart (:func:`units_of`): the learner's kernels, which every
+single-GVF run shares, and each coder's kernels (representations with the same kernels share
+them; a Horde run is one unit of its own). A local sweep starts :func:`compile_unit` on every
+unit the cache lacks (:func:`cold_units`, which it announces), each in a process of its own,
+while it builds the streams; then its runs fill the workers, except runs with a unit still
+compiling, and its progress bar starts once nothing compiles any more (the bar's rate and ETA
+then measure runs, not compilation). ``bento-gym warmup`` compiles every unit that some
+configs use, ahead of time.
 """
 
 from __future__ import annotations
 
-import importlib
 from collections.abc import Iterable, Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
+from agents import Horde, TrueOnlineTD
 from bento_gym.arm import CONTROL_HZ
 from bento_gym.experiment.config import ExperimentConfig
 from bento_gym.experiment.grid import RunSpec, expand
@@ -29,73 +29,66 @@ from bento_gym.signals import SIGNALS, signal_bounds
 
 __all__ = [
     "COMPILING_MESSAGE",
-    "KERNEL_MODULES",
-    "compile_kind",
-    "first_of_each_kind",
-    "kernels_cached",
-    "kind_of",
+    "Unit",
+    "cold_units",
+    "compile_unit",
+    "is_cached",
+    "needed_units",
     "synthetic_stream",
+    "units_of",
     "warmup",
 ]
 
-KERNEL_MODULES: tuple[str, ...] = (
-    "representations._tile_kernels",
-    "representations._kanerva_kernels",
-    "agents._kernels",
-)
-"""The modules whose cached kernels a run compiles."""
-
-COMPILING_MESSAGE = "compiling kernels, first run only (about a minute; then cached on disk)"
+COMPILING_MESSAGE = "compiling kernels, first run only (a minute at most; then cached on disk)"
 """The line a sweep prints before it compiles on a cold cache."""
 
-
-def _cached_dispatchers() -> list[Any]:
-    from numba.core.registry import CPUDispatcher
-
-    found = []
-    for name in KERNEL_MODULES:
-        module = importlib.import_module(name)
-        for value in vars(module).values():
-            if isinstance(value, CPUDispatcher) and getattr(value, "_cache", None) is not None:
-                found.append(value)
-    return found
+Unit = tuple[str, tuple[Any, ...]]
+"""What compiles apart: ``(part, kernels)``, ``part`` one of ``"learner"``, ``"coder"`` and
+``"run"`` (a Horde run, learner and coder together), ``kernels`` the roots of its call trees."""
 
 
-def kernels_cached() -> bool:
-    """Whether every on-disk-cached kernel already has a cache index (False on a cold cache).
-
-    An index can exist without the exact signature a run needs, so this is a fast heuristic
-    for "will the first run compile", not a guarantee.
-    """
-    for dispatcher in _cached_dispatchers():
-        cache_file = getattr(dispatcher._cache, "_cache_file", None)
-        index = getattr(cache_file, "_index_path", None)
-        if index is not None and not Path(index).exists():
-            return False
-    return True
-
-
-def kind_of(spec: Any) -> tuple[Any, ...] | None:
-    """What a run compiles: runs of one kind compile the same kernels; baselines (None) none."""
+def units_of(spec: Any) -> tuple[Unit, ...]:
+    """The units a run compiles (none for a baseline)."""
     if not isinstance(spec, RunSpec):
-        return None
-    return (spec.representation, dict(spec.params).get("real_valued"), spec.gvf.alpha_per_active)
+        return ()
+    coder = spec.entry.kernels
+    if spec.gvfs:
+        return (("run", Horde.kernels + coder),)
+    return (("learner", TrueOnlineTD.kernels), ("coder", coder))
 
 
-def first_of_each_kind(specs: Iterable[Any]) -> tuple[list[Any], list[Any]]:
-    """Split ``specs`` into the cheapest run of each kind (which compile) and the rest.
-
-    Returns:
-        ``(first, rest)``, each in the given order.
-    """
-    specs = list(specs)
-    chosen: dict[tuple[Any, ...], Any] = {}
+def needed_units(specs: Iterable[Any]) -> dict[Unit, RunSpec]:
+    """Every unit some of ``specs`` compile, with the cheapest run that compiles it."""
+    chosen: dict[Unit, RunSpec] = {}
     for spec in specs:
-        kind = kind_of(spec)
-        if kind is not None and (kind not in chosen or spec.cost < chosen[kind].cost):
-            chosen[kind] = spec
-    first = set(map(id, chosen.values()))
-    return [s for s in specs if id(s) in first], [s for s in specs if id(s) not in first]
+        for unit in units_of(spec):
+            if unit not in chosen or spec.cost < chosen[unit].cost:
+                chosen[unit] = spec
+    return chosen
+
+
+def _cached(kernel: Any) -> bool:
+    """Whether numba's on-disk cache holds ``kernel`` for its current source and this machine.
+
+    numba's own index check (a changed source file or another CPU makes it stale); False for
+    a dispatcher without a cache.
+    """
+    try:
+        index = kernel._cache._cache_file._load_index()
+        magic = kernel.targetctx.codegen().magic_tuple()
+    except AttributeError:
+        return False
+    return any(key[1] == magic for key in index)
+
+
+def is_cached(unit: Unit) -> bool:
+    """Whether every kernel of ``unit`` is in the on-disk cache (a run then compiles nothing)."""
+    return all(_cached(kernel) for kernel in unit[1])
+
+
+def cold_units(specs: Iterable[Any]) -> dict[Unit, RunSpec]:
+    """:func:`needed_units` that the cache lacks: what a sweep of ``specs`` would compile."""
+    return {unit: spec for unit, spec in needed_units(specs).items() if not is_cached(unit)}
 
 
 def synthetic_stream(spec: RunSpec, seed: int = 0) -> pd.DataFrame:
@@ -114,18 +107,34 @@ def synthetic_stream(spec: RunSpec, seed: int = 0) -> pd.DataFrame:
     return pd.DataFrame({"time": np.arange(n) / CONTROL_HZ} | readings)
 
 
-def compile_kind(spec: RunSpec) -> bool:
-    """Run ``spec`` once on :func:`synthetic_stream`, discarding the result: its kernels compile.
+def _compile(unit: Unit, spec: RunSpec) -> None:
+    """Compile ``unit`` as ``spec`` uses it, by the calls a run of ``spec`` makes."""
+    from bento_gym.experiment.tasks import make_learner, run_task
+
+    part = unit[0]
+    if part == "learner":
+        learner = make_learner(spec, 2)
+        learner.run(np.zeros((2, 1), np.int64), np.zeros(2), spec.gvf.gamma)
+        learner.step(0.0, spec.gvf.gamma, np.zeros(1, np.int64))
+    elif part == "coder":
+        low, high = signal_bounds(spec.signals)
+        x = np.ascontiguousarray(np.linspace(low, high, 4))
+        coder = spec.entry.build(low, high, spec.coder_params)
+        coder.features_batch(x)
+        coder.features(x[0], coder.out_buffer())
+    else:
+        run_task(spec, synthetic_stream(spec))
+
+
+def compile_unit(unit: Unit, spec: RunSpec) -> bool:
+    """Compile ``unit`` (see :func:`units_of`) as ``spec`` uses it; the results are discarded.
 
     Returns:
-        Whether it ran. A run that needs what the stand-in lacks (a column no simulated
-        stream has, say) returns False: it compiles later, on its real stream, and reports
-        its own errors there.
+        Whether it compiled. One that fails (a Horde run needing a column no simulated stream
+        has, say) returns False: it compiles later, in a real run, which reports its own errors.
     """
-    from bento_gym.experiment.tasks import run_task
-
     try:
-        run_task(spec, synthetic_stream(spec))
+        _compile(unit, spec)
     except Exception:  # only a warm-up: the real run reports what is wrong
         return False
     return True
@@ -134,21 +143,19 @@ def compile_kind(spec: RunSpec) -> bool:
 def warmup(configs: Sequence[ExperimentConfig]) -> int:
     """Compile every kernel the runs of ``configs`` use, in this process (cached on disk).
 
-    Simulates a one-trial stream (the simulator's kernels), then runs one run of each kind on
-    a :func:`synthetic_stream` (as a cold sweep does) and discards the results; a run's error
-    propagates.
+    Simulates a one-trial stream (the simulator's kernels), then compiles every unit the runs
+    need (see :func:`units_of`); an error propagates.
 
     Args:
         configs: Validated configs.
 
     Returns:
-        The number of runs it took.
+        The number of units.
     """
-    from bento_gym.experiment.tasks import run_task
     from bento_gym.recording import record_stream
 
-    first, _ = first_of_each_kind(s for config in configs for s in expand(config))
+    units = needed_units(s for config in configs for s in expand(config))
     record_stream(0, 1)
-    for spec in first:
-        run_task(spec, synthetic_stream(spec))
-    return len(first)
+    for unit, spec in units.items():
+        _compile(unit, spec)
+    return len(units)
