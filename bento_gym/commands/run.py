@@ -42,7 +42,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 def main(args: argparse.Namespace) -> int:
     """Load and check the config, run its grid into ``--out``, draw the figures."""
-    from bento_gym.experiment import draw_all, load_config, run_experiment
+    from bento_gym.experiment import load_config, run_experiment
 
     config = load_config(args.config)
     results = run_experiment(
@@ -61,6 +61,8 @@ def main(args: argparse.Namespace) -> int:
     diverged = int(results["diverged"].sum())
     print(f"{runs} runs{each} ({diverged} diverged, {failed} failed) -> {args.out}")
     if not args.no_figures:
+        from bento_gym.experiment import draw_all
+
         for path in draw_all(args.out, title=config.experiment.name):
             print(f"wrote {path}", file=sys.stderr if args.quiet else sys.stdout)
     return 0

@@ -69,6 +69,7 @@ from bento_gym.experiment.sources import file_records, resolve_streams
 from bento_gym.experiment.tasks import run_task
 from bento_gym.experiment.warmup import COMPILING_MESSAGE, cold_units, compile_unit, units_of
 from bento_gym.files import atomic_path, clean_stale_temps, exclusive_dir, write_parquet_atomic
+from bento_gym.jit import load_registries
 from bento_gym.provenance import experiment_provenance, utc_now
 from bento_gym.streams import read_stream, read_stream_metadata
 from bento_gym.workers import Background, run_pool
@@ -427,6 +428,7 @@ def _sweep(
     # On a cold kernel cache each unit of kernels compiles (see warmup): locally in a process
     # of its own while the streams are built; on a cluster (whose caches are its own) in the
     # first runs there.
+    load_registries()  # before anything forks (workers inherit them)
     cold = cold_units(specs)
     if cold and progress:
         print(COMPILING_MESSAGE, file=sys.stderr)
