@@ -34,7 +34,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from agents.config import CACHE
+from agents.config import CACHE, INTERNAL
 
 __all__: list[str] = []
 
@@ -107,7 +107,7 @@ def _val(val, j):
     return val[j]
 
 
-@numba.njit(**_JIT)
+@numba.njit(**_JIT, **INTERNAL)
 def _check_features(idx, val, n):
     """A non-zero code if an index is outside [0, n) or a value is not finite."""
     for j in range(idx.shape[0]):
@@ -119,7 +119,7 @@ def _check_features(idx, val, n):
     return OK
 
 
-@numba.njit(**_JIT)
+@numba.njit(**_JIT, **INTERNAL)
 def _no_room(hist, it, m):
     """Whether some group lacks history room for two more epochs or ``it`` for ``m`` features."""
     if m > it.shape[2]:
@@ -130,7 +130,7 @@ def _no_room(hist, it, m):
     return False
 
 
-@numba.njit(**_JIT)
+@numba.njit(**_JIT, **INTERNAL)
 def _catch_up(rec, hist, rows, k_now, base, hbase, n_col, flush):
     """Carry a group's part of the feature rows ``rows`` from their epochs to ``k_now``.
 
@@ -165,7 +165,7 @@ def _catch_up(rec, hist, rows, k_now, base, hbase, n_col, flush):
         rec[row, base + EPOCH_OF] = k_now
 
 
-@numba.njit(**_JIT)
+@numba.njit(**_JIT, **INTERNAL)
 def _dot(rec, base, acc, idx, val, total):
     """``total[g]`` = column ``g`` of the group's theta dotted with the (synced) features."""
     n_col = total.shape[0]
@@ -188,7 +188,7 @@ def _dot(rec, base, acc, idx, val, total):
             total[g] += (theta[g] + et * acc[g]) * x
 
 
-@numba.njit(**_JIT)
+@numba.njit(**_JIT, **INTERNAL)
 def _new_epoch(hist, st, it, hbase, n_col):
     """Close the group's current epoch: record its scale and accumulators; s = 1, A = 0."""
     k_now = it[COUNTERS, EPOCH]
@@ -200,7 +200,7 @@ def _new_epoch(hist, st, it, hbase, n_col):
     st[SCALARS, SCALE] = 1.0
 
 
-@numba.njit(**_JIT)
+@numba.njit(**_JIT, **INTERNAL)
 def _predict(rec, st, it, base, idx, val, n_col):
     """Each column's prediction for (synced) ``idx`` into ``st[OUT]``; flags divergence."""
     pred = st[PRED, :n_col]
@@ -215,7 +215,7 @@ def _predict(rec, st, it, base, idx, val, n_col):
         st[OUT, g] = v if it[COUNTERS, DIVERGED_AT + g] < 0 else np.nan
 
 
-@numba.njit(**_JIT)
+@numba.njit(**_JIT, **INTERNAL)
 def _set_current(st, it, idx, val):
     m = idx.shape[0]
     for j in range(m):
@@ -227,7 +227,7 @@ def _set_current(st, it, idx, val):
     it[COUNTERS, BINARY] = 1 if val.shape[0] == 0 else 0
 
 
-@numba.njit(**_JIT)
+@numba.njit(**_JIT, **INTERNAL)
 def _start(rec, hist, st, it, base, hbase, n_col, idx, val):
     """Begin an episode in the state ``idx``: clear the trace (a zero-scale epoch), predict."""
     st[SCALARS, SCALE] = 0.0
@@ -244,7 +244,7 @@ def _start(rec, hist, st, it, base, hbase, n_col, idx, val):
     _set_current(st, it, idx, val)
 
 
-@numba.njit(**_JIT)
+@numba.njit(**_JIT, **INTERNAL)
 def _advance(rec, hist, st, it, base, hbase, n_col, idx, val, gamma):
     """One transition of a group into the state ``idx`` (cumulants in ``st[CUMULANT]``).
 
@@ -320,7 +320,7 @@ def _advance(rec, hist, st, it, base, hbase, n_col, idx, val, gamma):
     _set_current(st, it, idx, val)
 
 
-@numba.njit(**_JIT)
+@numba.njit(**_JIT, **INTERNAL)
 def _scatter(st, layout, cols, out):
     """Every group's ``st[g, OUT]`` into ``out`` in the caller's order."""
     for grp in range(layout.shape[0]):

@@ -11,12 +11,17 @@ import os
 
 import numba
 
-__all__ = ["CACHE", "DIVERGENCE_FACTOR", "FLUSH_BELOW", "RENORM_BELOW"]
+__all__ = ["CACHE", "DIVERGENCE_FACTOR", "FLUSH_BELOW", "INTERNAL", "RENORM_BELOW"]
 
 CACHE: bool = not numba.config.BOUNDSCHECK and os.environ.get("BENTO_GYM_NO_CACHE") != "1"
 """Cache compiled kernels on disk, except under ``NUMBA_BOUNDSCHECK=1`` (numba's cache ignores
 that flag and would load the unchecked machine code) or ``BENTO_GYM_NO_CACHE=1`` (numba's
 cache loads pickled index files, so its directory must be trusted; this turns it off)."""
+
+INTERNAL = {"no_cpython_wrapper": True, "no_cfunc_wrapper": True}
+"""numba options of a kernel that only other kernels call: numba builds no Python or C wrapper
+for it (they cost a fraction of a second each on a cold cache); it cannot be called from
+Python."""
 
 RENORM_BELOW: float = 1e-4
 """A new trace epoch starts when the global trace scale ``s`` drops below this.

@@ -47,7 +47,7 @@ from numba import njit
 from numba.cpython.unsafe.numbers import trailing_zeros
 
 from ._scaling import _clip_scaled
-from .config import CACHE, FASTMATH, FILTER_FASTMATH
+from .config import CACHE, FASTMATH, FILTER_FASTMATH, INTERNAL
 
 __all__ = ["_kanerva_batch", "_kanerva_encode", "_skc_encode"]
 
@@ -61,7 +61,7 @@ _BISECTIONS_EXACT = 16
 # ``Literal[int]`` and compiles the callee once more for it (seconds on a cold cache).
 
 
-@njit(cache=CACHE, fastmath=FASTMATH)
+@njit(cache=CACHE, fastmath=FASTMATH, **INTERNAL)
 def _scale_unit(x, fparams, u):  # pragma: no cover - compiled
     if x.shape[0] != fparams.shape[1]:
         return -2
@@ -73,7 +73,7 @@ def _scale_unit(x, fparams, u):  # pragma: no cover - compiled
     return 0
 
 
-@njit(cache=CACHE, fastmath=FASTMATH)
+@njit(cache=CACHE, fastmath=FASTMATH, **INTERNAL)
 def _sqdist_rows(rows, u, start, stop, out):  # pragma: no cover - compiled
     """``out[i - start]`` = squared distance from ``u`` to column ``i`` of ``rows`` (d, B).
 
@@ -112,7 +112,7 @@ def _sqdist_rows(rows, u, start, stop, out):  # pragma: no cover - compiled
         j += 1
 
 
-@njit(cache=CACHE, fastmath=FASTMATH)
+@njit(cache=CACHE, fastmath=FASTMATH, **INTERNAL)
 def _sqdist_block(protos, u, start, stop, out):  # pragma: no cover - compiled
     """``out[i - start]`` = squared distance from ``u`` to prototype ``i`` in [start, stop)."""
     B = protos.shape[2]
@@ -140,7 +140,7 @@ def _heapsort(a, lo, hi):  # pragma: no cover - compiled
         _sift_down(a, lo, np.int64(0), end)
 
 
-@njit(cache=CACHE)
+@njit(cache=CACHE, **INTERNAL)
 def _sift_down(a, lo, root, n):  # pragma: no cover - compiled
     """Restore the max-heap ``a[lo:lo + n]`` below ``root``."""
     while 2 * root + 1 < n:
@@ -153,7 +153,7 @@ def _sift_down(a, lo, root, n):  # pragma: no cover - compiled
         root = child
 
 
-@njit(cache=CACHE)
+@njit(cache=CACHE, **INTERNAL)
 def _quickselect(a, n, k):  # pragma: no cover - compiled
     """Return the k-th smallest (0-based) of ``a[:n]``, reordering ``a[:n]`` in place.
 
@@ -306,7 +306,7 @@ def _kanerva_batch(X, fparams, protos, r2, fbuf, row):  # pragma: no cover - com
     return flat[:total].copy(), offsets
 
 
-@njit(cache=CACHE, fastmath=FASTMATH)
+@njit(cache=CACHE, fastmath=FASTMATH, **INTERNAL)
 def _count_le(a, n, t):  # pragma: no cover - compiled
     count = 0
     for i in range(n):
@@ -314,7 +314,7 @@ def _count_le(a, n, t):  # pragma: no cover - compiled
     return count
 
 
-@njit(cache=CACHE, fastmath=FASTMATH)
+@njit(cache=CACHE, fastmath=FASTMATH, **INTERNAL)
 def _bracket(a, n, rank, steps):  # pragma: no cover - compiled
     """Values ``lo < hi`` with ``count(a[:n] <= lo) = below < rank <= count(a[:n] <= hi)``.
 
@@ -340,7 +340,7 @@ def _bracket(a, n, rank, steps):  # pragma: no cover - compiled
     return lo, hi, below
 
 
-@njit(cache=CACHE, fastmath=FASTMATH)
+@njit(cache=CACHE, fastmath=FASTMATH, **INTERNAL)
 def _kth_smallest(a, n, rank, work):  # pragma: no cover - compiled
     """The rank-th smallest (1-based) of the non-negative ``a[:n]``; ``work`` is scratch (n)."""
     lo, hi, below = _bracket(a, n, rank, np.int64(_BISECTIONS_EXACT))
@@ -365,7 +365,7 @@ def _popcount(x):  # pragma: no cover - compiled
     return np.int64((x * np.uint64(0x0101010101010101)) >> np.uint64(56))
 
 
-@njit(cache=CACHE, fastmath=FASTMATH)
+@njit(cache=CACHE, fastmath=FASTMATH, **INTERNAL)
 def _collect(dist, n, first, thr, cand, cand_ix, m, flags):  # pragma: no cover - compiled
     """Append ``dist[i] <= thr`` (index ``first + i``) to the candidates from position m.
 
@@ -403,7 +403,7 @@ def _collect(dist, n, first, thr, cand, cand_ix, m, flags):  # pragma: no cover 
     return np.int64(pos)
 
 
-@njit(cache=CACHE, fastmath=FASTMATH)
+@njit(cache=CACHE, fastmath=FASTMATH, **INTERNAL)
 def _emit(dist, index, m, c, kth, out_idx, out_d):  # pragma: no cover - compiled
     """Copy the c entries with (dist, index) <= (kth, largest tied index) into the outputs.
 
@@ -449,7 +449,7 @@ def _filter_margin(d):  # pragma: no cover - compiled
     return 2.0 * (gamma * 5.0 * d + 4.0 * _U32 * d + (3 * d + 4) * 2.0**-126)
 
 
-@njit(cache=CACHE)
+@njit(cache=CACHE, **INTERNAL)
 def _dim(q, j):  # pragma: no cover - compiled
     """Row ``j`` of a block and ``q[j]``, or (past the last dimension) the norm row and 0."""
     d = q.shape[0]
@@ -458,7 +458,7 @@ def _dim(q, j):  # pragma: no cover - compiled
     return np.uint64(d), np.float32(0.0)
 
 
-@njit(cache=CACHE, fastmath=FILTER_FASTMATH)
+@njit(cache=CACHE, fastmath=FILTER_FASTMATH, **INTERNAL)
 def _filter_rows(protos, b, q, shift, lo, hi, out):  # pragma: no cover - compiled
     """``out[i - lo] = protos[b, d, i] + shift + sum_j protos[b, j, i] * q[j]`` in float32.
 
@@ -543,7 +543,7 @@ def _exact_dists(protos, u, index, m, out):  # pragma: no cover - compiled
         k += 4
 
 
-@njit(cache=CACHE)
+@njit(cache=CACHE, **INTERNAL)
 def _row_offset(i, rows, B, d):  # pragma: no cover - compiled
     """Offset of prototype ``i``'s prototype-major copy in the flattened blocked array."""
     b = i // B
@@ -559,7 +559,7 @@ def _round_up32(v):  # pragma: no cover - compiled
     return r
 
 
-@njit(cache=CACHE)
+@njit(cache=CACHE, **INTERNAL)
 def _collect_all(g, K, thr, cand, cand_ix, flags, n_block):  # pragma: no cover - compiled
     """Collect every ``g_i <= thr`` of ``g[:K]`` (see ``_collect``), ``n_block`` at a time.
 

@@ -15,6 +15,7 @@ __all__ = [
     "CACHE",
     "FASTMATH",
     "FILTER_FASTMATH",
+    "INTERNAL",
     "SAMPLE_HITS",
     "SAMPLE_MIN",
     "SAMPLE_SIGMAS",
@@ -32,6 +33,11 @@ CACHE = not numba.config.BOUNDSCHECK and os.environ.get("BENTO_GYM_NO_CACHE", ""
 """Cache compiled kernels on disk, except under ``NUMBA_BOUNDSCHECK=1`` (numba's cache ignores
 that flag and would load the unchecked machine code) or ``BENTO_GYM_NO_CACHE=1`` (the cache
 loads pickled index files, so its directory must be trusted)."""
+
+INTERNAL = {"no_cpython_wrapper": True, "no_cfunc_wrapper": True}
+"""numba options of a kernel that only other kernels call: numba builds no Python or C wrapper
+for it (they cost a fraction of a second each on a cold cache); it cannot be called from
+Python."""
 
 BLOCK = 4096
 """Prototypes per storage block: long sequential runs per dimension for the prefetcher, and the

@@ -6,8 +6,12 @@ inputs that exhaust its round limit and fall back to ``_heapsort`` on the remain
 
 import numpy as np
 import pytest
+from numba import njit
 
-from representations._kanerva_kernels import _heapsort, _quickselect
+from representations._kanerva_kernels import _heapsort
+from representations._kanerva_kernels import _quickselect as _internal_quickselect
+
+_quickselect = njit(lambda a, n, k: _internal_quickselect(a, n, k))  # only kernels may call it
 
 RNG = np.random.default_rng(5)
 
