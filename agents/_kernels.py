@@ -227,9 +227,13 @@ def _set_current(st, it, idx, val):
     it[COUNTERS, BINARY] = 1 if val.shape[0] == 0 else 0
 
 
-@numba.njit(**_JIT, **INTERNAL)
+@numba.njit(inline="always", **_JIT)
 def _start(rec, hist, st, it, base, hbase, n_col, idx, val):
-    """Begin an episode in the state ``idx``: clear the trace (a zero-scale epoch), predict."""
+    """Begin an episode in the state ``idx``: clear the trace (a zero-scale epoch), predict.
+
+    Inlined into its one caller, :func:`_run_all` (a compiled function of its own would be
+    optimised and compiled to machine code once more, ~0.6 s of a cold cache).
+    """
     st[SCALARS, SCALE] = 0.0
     _new_epoch(hist, st, it, hbase, n_col)
     # the cleared trace makes the first state's continuation irrelevant; 1 keeps s = 1
