@@ -239,26 +239,45 @@ def _mae_label(ok: pd.DataFrame, metric: str) -> str:
     return f"MAE, last 10% ({unit}; return of {cumulant})"
 
 
+_LABEL_POINTS = 6
+"""Font size of the configuration labels beside Fig. 4's points; they stack this far apart
+(plus a point) where several points of one feature count lie close together."""
+
+
 def _annotate_tc(ax: object, best: pd.DataFrame, metric: str) -> None:
-    """Write each winning configuration's label (e.g. tiles x tilings) beside its point."""
+    """Write each winning configuration's label (e.g. tiles x tilings) beside its point.
+
+    Call it once the figure's layout is final (its positions are worked out on screen): the
+    labels of one feature count are stacked upwards from their points, never closer than a
+    line apart, and those of the rightmost feature count sit left of their points.
+    """
     labelled = [name for name, entry in REPRESENTATIONS.items() if entry.annotate is not None]
     chosen = best[best["representation"].isin(labelled)]
     if chosen.empty:
         return
-    rank = {d: k for k, d in enumerate(sorted(chosen["dims"].unique()))}
-    for (name, dims, n_features), group in chosen.groupby(
-        ["representation", "dims", "n_features"], sort=True
-    ):
-        entry = REPRESENTATIONS[name]
-        params = {c: group[c].iloc[0] for c in entry.params}
-        ax.annotate(
-            entry.annotate(params),
-            (n_features, group[metric].mean()),
-            xytext=(3, 4 + 7 * rank[dims]),  # one above the other where dims overlap
-            textcoords="offset points",
-            fontsize=6,
-            color="0.3",
-        )
+    points_per_pixel = 72.0 / ax.figure.dpi
+    rightmost = chosen["n_features"].max()
+    for n_features, column in chosen.groupby("n_features", sort=True):
+        labels = []
+        for (name, _), group in column.groupby(["representation", "dims"], sort=True):
+            entry = REPRESENTATIONS[name]
+            anchor = (n_features, group[metric].mean())
+            y = ax.transData.transform(anchor)[1] * points_per_pixel
+            labels.append((y, anchor, entry.annotate({c: group[c].iloc[0] for c in entry.params})))
+        above = -np.inf  # the last label's height on screen, in points
+        for y, anchor, text in sorted(labels):
+            above = max(y + 4, above + _LABEL_POINTS + 1)
+            left = n_features == rightmost and len(chosen["n_features"].unique()) > 1
+            label = ax.annotate(
+                text,
+                anchor,
+                xytext=(-3 if left else 3, above - y),
+                textcoords="offset points",
+                ha="right" if left else "left",
+                fontsize=_LABEL_POINTS,
+                color="0.3",
+            )
+            label.set_in_layout(False)  # placed for the final layout; must not change it
 
 
 def _leading_digit(value: float) -> int:
@@ -294,16 +313,18 @@ def _time_axis(ax: object, steps: pd.Series) -> None:
 
 def _panel(
     results: pd.DataFrame, ok: pd.DataFrame, top: object, bottom: object, x: str, metric: str
-) -> None:
-    """One Fig. 4 panel pair: best error per size above, step time in us below."""
+) -> pd.DataFrame:
+    """One Fig. 4 panel pair: best error per size above, step time in us below.
+
+    Returns:
+        The configurations drawn above (the best per size), for :func:`_annotate_tc`.
+    """
     several = ok["dims"].nunique() > 1
     style = {"hue": "coder", "style": "dims" if several else "coder", "markers": True}
     style["dashes"] = False
     chosen = _best_per_size(ok)
     best = _per_stream(chosen, ["coder", "dims", "n_features"], [metric, x])
     sns.lineplot(data=best, x=x, y=metric, errorbar=_stream_interval, ax=top, **style)
-    if x == "n_features":
-        _annotate_tc(top, chosen, metric)
     configs = ["coder", "dims", "n_features", *_coder_columns(ok)]
     steps = _per_stream(ok, configs, ["step_median_us", x])
     sns.lineplot(data=steps, x=x, y="step_median_us", errorbar=_stream_interval, ax=bottom, **style)
@@ -313,6 +334,7 @@ def _panel(
     bottom.set_yscale("log")
     _time_axis(bottom, ok["step_median_us"])
     bottom.set_xlabel(_X_LABELS[x])
+    return chosen
 
 
 def _shared_legend(fig: Figure, axes: list) -> None:
@@ -341,10 +363,11 @@ def _fig4(
     dims = sorted(ok["dims"].unique()) if by == "dims" else [None]
     fig = Figure(figsize=(4.2 * len(dims) + 2.5, 8.5), layout="constrained")
     axes = fig.subplots(2, len(dims), sharex=True, sharey="row", squeeze=False)
+    drawn = []
     for column, d in enumerate(dims):
         top, bottom = axes[0, column], axes[1, column]
         part = ok if d is None else ok[ok["dims"] == d]
-        _panel(results, part, top, bottom, x, metric)
+        drawn.append((top, _panel(results, part, top, bottom, x, metric)))
         if d is not None:
             top.set_title(f"{d}-D")
         rows = table if d is None else table[table["dims"] == d]
@@ -366,6 +389,10 @@ def _fig4(
     footer = _footer(results)
     if footer:
         fig.supxlabel(footer, fontsize="x-small", color="0.4")
+    if x == "n_features":
+        fig.draw_without_rendering()  # the final layout, which the labels are placed for
+        for top, chosen in drawn:
+            _annotate_tc(top, chosen, metric)
     fig.savefig(path, dpi=110)
 
 
