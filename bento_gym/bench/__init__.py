@@ -10,6 +10,7 @@ result (a dict; for :mod:`.table1` the list of Table I rows) and ``report(result
 - :mod:`.learner`: the learner's step time against the number of features.
 - :mod:`.simulation`: simulated sorting stream speed as a multiple of real time.
 - :mod:`.scaling`: step time against K and against dimensions, and its figure.
+- :mod:`.first_run`: the quickstart on a cold numba cache against the same run warm.
 
 :mod:`.workloads` defines the timed online step; :mod:`.suite` runs the chosen sections;
 :mod:`.targets` checks a whole result against the project's performance targets. The timing

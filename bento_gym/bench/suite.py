@@ -17,7 +17,16 @@ from bento_gym.timing import one_core
 
 __all__ = ["SECTIONS", "run_sections"]
 
-SECTIONS = ("table1", "latency", "coders", "learner", "simulation", "scaling", "horde")
+SECTIONS = (
+    "table1",
+    "latency",
+    "coders",
+    "learner",
+    "simulation",
+    "scaling",
+    "horde",
+    "first_run",
+)
 """Measurement modules of :mod:`bento_gym.bench`, in the order they run."""
 
 

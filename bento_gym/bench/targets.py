@@ -88,6 +88,10 @@ def evaluate(result: dict) -> list[dict]:
                     False,
                 )
             )
+    first = result.get("first_run", {})
+    if "median_ratio" in first and not first["quick"]:  # a quick pair's config is not the target's
+        what = "first run: cold / warm quickstart, median of pairs"
+        out.append(_target(what, first["median_ratio"], first["max_ratio"], False))
     return out
 
 

@@ -453,3 +453,25 @@ def test_learner_targets_check_the_step_and_its_ratio_to_the_compiled_run():
         "learner step, 1e+06 features, 32 active, us": True,
         "learner step / compiled run per step, 1e+06 features": False,
     }
+
+
+@pytest.mark.slow  # shares the ~20-50 s quick run of the whole command
+def test_first_run_pairs_a_cold_and_a_warm_run(bench_json):
+    _, result = bench_json
+    first = result["first_run"]
+    assert first["quick"] is True and len(first["pairs"]) == 1
+    pair = first["pairs"][0]
+    assert pair["cold_s"] > 0 and pair["warm_s"] > 0
+    assert pair["ratio"] == pytest.approx(pair["cold_s"] / pair["warm_s"])
+    assert first["median_ratio"] == pytest.approx(pair["ratio"])
+    # a quick pair runs another config than the target's: no first-run target is reported
+    assert not [t for t in result["targets"] if t["target"].startswith("first run")]
+
+
+def test_the_first_run_target_is_the_median_ratio_of_full_pairs():
+    pairs = [{"cold_s": c, "warm_s": 10.0, "ratio": c / 10.0} for c in (14.0, 16.0, 30.0)]
+    full = {"quick": False, "pairs": pairs, "median_ratio": 1.6, "max_ratio": 1.5}
+    (target,) = [t for t in targets.evaluate({"first_run": full}) if "first run" in t["target"]]
+    assert target["measured"] == 1.6 and target["direction"] == "<=" and not target["met"]
+    met = targets.evaluate({"first_run": full | {"median_ratio": 1.4}})
+    assert [t["met"] for t in met if "first run" in t["target"]] == [True]
