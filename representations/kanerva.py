@@ -345,13 +345,8 @@ class SelectiveKanervaCoder(_PrototypeCoder):
         # Row by row through the online entry point: a compiled batch kernel would be a second
         # entry point over the whole SKC tree (a second or more of compiling on a cold cache)
         # to save about a microsecond per row, a few percent of an encode.
-        encode = self._encode
-        scratch = (self._fparams, self._protos, self._iparams, self._fbuf, self._ibuf)
         for r in range(X.shape[0]):
-            status = encode(X[r], *scratch, out[r])
-            if status < 0:
-                raise_status(status, X[r], self.low.size)
-            self.fallbacks += status
+            self._run(X[r], out[r])
         if self.real_valued:
             return out, np.broadcast_to(self.values, out.shape).copy()
         return out
