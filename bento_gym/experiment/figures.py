@@ -256,8 +256,10 @@ def _annotate_tc(ax: object, best: pd.DataFrame, metric: str) -> None:
     if chosen.empty:
         return
     points_per_pixel = 72.0 / ax.figure.dpi
-    rightmost = chosen["n_features"].max()
+    # the labels of the rightmost feature count (where there are several) go left of their points
+    rightmost = chosen["n_features"].max() if chosen["n_features"].nunique() > 1 else None
     for n_features, column in chosen.groupby("n_features", sort=True):
+        left = n_features == rightmost
         labels = []
         for (name, _), group in column.groupby(["representation", "dims"], sort=True):
             entry = REPRESENTATIONS[name]
@@ -267,7 +269,6 @@ def _annotate_tc(ax: object, best: pd.DataFrame, metric: str) -> None:
         above = -np.inf  # the last label's height on screen, in points
         for y, anchor, text in sorted(labels):
             above = max(y + 4, above + _LABEL_POINTS + 1)
-            left = n_features == rightmost and len(chosen["n_features"].unique()) > 1
             label = ax.annotate(
                 text,
                 anchor,
