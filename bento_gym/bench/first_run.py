@@ -66,11 +66,10 @@ def _all_cores() -> None:
 def _timed_run(config: Path, out: Path, cache: Path) -> float:
     """Seconds of ``bento-gym run config --out out --quiet`` with ``cache`` as numba's cache."""
     env = os.environ | {"NUMBA_CACHE_DIR": str(cache)}
-    command = [sys.executable, "-m", "bento_gym.cli", "run", str(config), "--out", str(out)]
+    cli = (sys.executable, "-m", "bento_gym.cli")
+    command = [*cli, "run", str(config), "--out", str(out), "--quiet"]
     started = time.perf_counter()
-    done = subprocess.run(
-        [*command, "--quiet"], env=env, capture_output=True, text=True, preexec_fn=_all_cores
-    )
+    done = subprocess.run(command, env=env, capture_output=True, text=True, preexec_fn=_all_cores)
     seconds = time.perf_counter() - started
     if done.returncode != 0:
         raise RuntimeError(f"first_run: {' '.join(command)} failed: {done.stderr.strip()[-500:]}")
