@@ -14,6 +14,7 @@ from __future__ import annotations
 import functools
 from collections.abc import Callable
 
+import numba
 import numpy as np
 from numba import njit, types
 
@@ -23,7 +24,6 @@ from agents._state import EMPTY
 from agents._validation import check_real, check_unit
 from bento_gym.jit import CACHE
 from representations import SelectiveKanervaCoder
-from representations._kanerva_kernels import _skc_encode
 from representations._validation import as_observation, raise_status
 from representations.kanerva import _skc_signature
 
@@ -32,25 +32,27 @@ __all__ = ["OnlineSKC"]
 
 @njit(cache=CACHE)
 def _skc_td_step(
-    x, fparams, protos, iparams, fbuf, ibuf, out, rec, hist, st, it, val, c, gamma
+    encode, x, fparams, protos, iparams, fbuf, ibuf, out, rec, hist, st, it, val, c, gamma
 ):  # pragma: no cover - compiled
-    """Encode ``x`` into ``out``, then one learner step on it: ``(prediction, status)``.
+    """Encode ``x`` into ``out`` by the coder's kernel ``encode``, then one learner step on it.
 
-    ``status`` is the encoder's (negative: refused, nothing learned); the prediction is NaN
-    also when the learner refused the step (see ``agents._kernels._step_one``).
+    Returns ``(prediction, status)``: ``status`` is the encoder's (negative: refused, nothing
+    learned); the prediction is NaN also when the learner refused the step (see
+    ``agents._kernels._step_one``).
     """
-    status = _skc_encode(x, fparams, protos, iparams, fbuf, ibuf, out)
+    status = encode(x, fparams, protos, iparams, fbuf, ibuf, out)
     if status < 0:
         return np.nan, status
     return _step_one(rec, hist, st, it, out, val, c, gamma), status
 
 
 @functools.cache
-def _entry(precision: str) -> Callable:
-    """``_skc_td_step`` compiled (or loaded from cache) for a coder of ``precision``."""
+def _entry(precision: str, real_valued: bool) -> Callable:
+    """``_skc_td_step`` compiled (or loaded from cache) for a coder of this kind."""
     f64 = types.float64
+    (encode,) = SelectiveKanervaCoder.kernels_for(real_valued)
     learner = (*STATE_TYPES, types.Array(f64, 1, "A"), f64, f64)
-    return _skc_td_step.compile(_skc_signature(precision) + learner)
+    return _skc_td_step.compile((numba.typeof(encode), *_skc_signature(precision), *learner))
 
 
 class OnlineSKC:
@@ -75,7 +77,8 @@ class OnlineSKC:
         self.learner = learner
         self._out = coder.out_buffer()
         self._values = coder.values if coder.real_valued else EMPTY
-        self._step = _entry(coder.precision)
+        (self._encode,) = coder.kernels_for(coder.real_valued)
+        self._step = _entry(coder.precision, coder.real_valued)
 
     @property
     def indices(self) -> np.ndarray:
@@ -105,8 +108,9 @@ class OnlineSKC:
             gamma = check_unit("gamma", gamma)
         state = self.learner._state
         pred, status = self._step(
-            x, coder._fparams, coder._protos, coder._iparams, coder._fbuf, coder._ibuf,
-            self._out, state.rec, state.hist, state.st, state.it, self._values, cumulant, gamma,
+            self._encode, x, coder._fparams, coder._protos, coder._iparams, coder._fbuf,
+            coder._ibuf, self._out, state.rec, state.hist, state.st, state.it, self._values,
+            cumulant, gamma,
         )  # fmt: skip
         if status < 0:
             raise_status(status, x, coder.n_dims)

@@ -23,21 +23,23 @@ allocation-free:
    nearest has ``g_i <= gamma + 2 E`` (at least c prototypes have ``D <= gamma + E``), so
    only those are kept. If exactly c remain (the usual case) they are the c nearest with no
    tie at the c-th; otherwise their exact distances are computed in the reference order and
-   the ``c``-th is selected exactly among them. If the estimate failed (rare), an exact
-   quickselect over all ``K`` distances is used. Either way the result is identical; only the
-   speed differs. Ties at the ``c``-th distance go to the lower indices.
+   the ``c``-th is selected exactly among them. If the sample's threshold admitted fewer than
+   c candidates (rare), every prototype becomes a candidate and step 3 runs again. Either
+   way the result is identical; only the speed differs. Ties at the ``c``-th distance go to
+   the lower indices. A small K takes the same path, its sample being every prototype.
 
 Scratch layouts (allocated once by the coder):
 
 - ``protos`` float32 (n_blocks, 2 d + 1, B): per block, one row per dimension, the squared
   norms, then the block's prototypes one after the other (for gathering candidates).
 - ``fparams`` float64 (2, d): rows ``low`` and ``1 / (high - low)``.
-- ``iparams`` int64: ``[K, c, S, r, cap, real_valued]`` (few arguments: numba's call overhead
-  grows with each one).
-- ``fbuf`` float64 or float32: ``[u (d) | work (max(S, cap)) | cand (cap) | dist (c) |
-  tmp (c) | full (K)]``, ``full`` holding all distances on the exact path only; ``ibuf``
-  int64: ``[cand_index (cap) | tmp (c) | flags | q (d) and g (K) as float32]``, ``flags``
-  viewed as ``max(S, B)`` bytes (rounded up to 64) for the candidate search.
+- ``iparams`` int64: ``[K, c, S, r]`` (few arguments: numba's call overhead grows with each
+  one).
+- ``fbuf`` float64 or float32: ``[u (d) | dist (c) | tmp (c) | work (K) | cand (K)]``;
+  ``ibuf`` int64: ``[tmp_index (c) | cand_index (K) | flags | q (d) and g (K) as float32]``,
+  ``flags`` viewed as ``max(S, B)`` bytes (rounded up to 64) for the candidate search. The
+  candidate buffers hold every prototype but are touched only as far as the candidates
+  reach (all K only when the threshold failed).
 """
 
 from __future__ import annotations
@@ -49,7 +51,7 @@ from numba.cpython.unsafe.numbers import trailing_zeros
 from ._scaling import _clip_scaled
 from .config import CACHE, FASTMATH, FILTER_FASTMATH, INTERNAL
 
-__all__ = ["_kanerva_batch", "_kanerva_encode", "_skc_encode"]
+__all__ = ["_kanerva_batch", "_kanerva_encode", "_skc_encode", "_skc_encode_real"]
 
 _INSERTION_RUN = 16
 _BISECTIONS = 10
@@ -407,7 +409,7 @@ def _collect(dist, n, first, thr, cand, cand_ix, m, flags):  # pragma: no cover 
 def _emit(dist, index, m, c, kth, out_idx, out_d):  # pragma: no cover - compiled
     """Copy the c entries with (dist, index) <= (kth, largest tied index) into the outputs.
 
-    ``dist[:m]`` are in ascending index order; ``index`` is None for positions = indices.
+    ``dist[:m]`` are the distances of the prototypes ``index[:m]``, in ascending index order.
     """
     below = 0
     for i in range(m):
@@ -422,7 +424,7 @@ def _emit(dist, index, m, c, kth, out_idx, out_d):  # pragma: no cover - compile
         tie = (di == kth) & (ties > 0)
         ties -= tie
         # Branchless: written every time, kept (k advances) only for a selected entry.
-        out_idx[k] = i if index is None else index[i]
+        out_idx[k] = index[i]
         out_d[k] = di
         k += np.uint64((di < kth) | tie)
 
@@ -610,83 +612,78 @@ def _query(u, q):  # pragma: no cover - compiled
     return np.float32(shift)
 
 
-@njit(cache=CACHE, fastmath=FASTMATH)
-def _skc_encode(x, fparams, protos, iparams, fbuf, ibuf, out):  # pragma: no cover - compiled
-    """Write the c nearest prototypes into ``out`` (index order; (distance, index) if real).
+@njit(cache=CACHE, inline="always", fastmath=FASTMATH)
+def _skc_nearest(x, fparams, protos, iparams, fbuf, ibuf, out, real):  # pragma: no cover
+    """The c nearest prototypes to ``x`` into ``out`` (index order), their distances in ``dist``.
 
-    Returns 0, 1 when the exact fallback pass was needed, -1 for a NaN in ``x`` and -2 for a
-    wrong length.
+    ``real`` (a constant) asks for every distance, even when no tie needs one. Returns 0, 1
+    when the threshold sample admitted too few candidates (every prototype then is one), -1
+    for a NaN in ``x`` and -2 for a wrong length.
     """
-    K, d = iparams[0], fparams.shape[1]
-    u = fbuf[:d]
-    q, g = _filter_buffers(iparams, protos, d, ibuf)
+    K, c, n_sample, rank = iparams[0], iparams[1], iparams[2], iparams[3]
+    d = fparams.shape[1]
+    u, dist, work, cand = _float_buffers(fbuf, d, K, c)
+    cand_ix, flags, q, g = _int_buffers(ibuf, d, K, c, n_sample, protos.shape[2])
     status = _scale_unit(x, fparams, u)
     if status < 0:
         return status
-    if iparams[2] < K:  # the filter path (a small K goes straight to the exact pass)
-        _filter_all(protos, q, _query(u, q), K, g)
-    return _skc_select(u, g, protos, iparams, fbuf, ibuf, out)
+    _filter_all(protos, q, _query(u, q), K, g)
+    thr = _bracket(g, n_sample, rank, np.int64(_BISECTIONS))[1]
+    margin = _filter_margin(d)
+    m = np.int64(-1)
+    for _ in range(2):
+        m = _filtered_candidates(g, K, c, thr, margin, cand, cand_ix, work, flags, protos.shape[2])
+        if m >= c:
+            break
+        thr = np.float32(np.inf)  # rare: the sample's threshold admitted fewer than c
+        status = 1
+    if m < c:  # never: with no threshold every prototype is a candidate
+        return -3
+    if m == c and not real:  # the c nearest, no tie at the c-th: no distance needed
+        for i in range(c):
+            out[i] = cand_ix[i]
+        return status
+    _exact_dists(protos, u, cand_ix, m, cand)
+    _emit(cand, cand_ix, m, c, _kth_smallest(cand, m, c, work), out, dist)
+    return status
 
 
 @njit(cache=CACHE, inline="always")
-def _filter_buffers(iparams, protos, d, ibuf):  # pragma: no cover - compiled
-    """The float32 query ``q`` (d) and filter values ``g`` (K) at the end of ``ibuf``."""
-    K, c, n_sample, cap = iparams[0], iparams[1], iparams[2], iparams[4]
-    n_flags = 8 * ((max(n_sample, protos.shape[2]) + 63) // 64)
-    filt = ibuf[cap + c + n_flags :].view(np.float32)
-    return filt[:d], filt[d : d + K]
+def _float_buffers(fbuf, d, K, c):  # pragma: no cover - compiled
+    """``u`` (d), ``dist`` and ``tmp`` (c each), ``work`` and ``cand`` (K each) of ``fbuf``."""
+    return fbuf[:d], fbuf[d : d + c], fbuf[d + 2 * c : d + 2 * c + K], fbuf[d + 2 * c + K :]
 
 
-@njit(cache=CACHE, inline="always", fastmath=FASTMATH)
-def _skc_select(u, g, protos, iparams, fbuf, ibuf, out):  # pragma: no cover - compiled
-    """The c nearest prototypes to ``u`` into ``out``, given the filter values ``g``.
+@njit(cache=CACHE, inline="always")
+def _int_buffers(ibuf, d, K, c, n_sample, n_block):  # pragma: no cover - compiled
+    """``cand_ix`` (K), the flag bytes, the float32 query ``q`` (d) and filter values ``g`` (K).
 
-    Returns 0, or 1 when the exact fallback pass was needed.
+    They follow ``tmp_ix`` (c) in ``ibuf``.
     """
-    K, c, n_sample, rank, cap = iparams[0], iparams[1], iparams[2], iparams[3], iparams[4]
-    real = iparams[5] != 0
-    d = u.shape[0]
-    n_block = protos.shape[2]
-    n_work = max(n_sample, cap)
-    o = d
-    work = fbuf[o : o + n_work]
-    o += n_work
-    cand = fbuf[o : o + cap]
-    o += cap
-    dist = fbuf[o : o + c]
-    tmp = fbuf[o + c : o + 2 * c]
-    o += 2 * c
-    full = fbuf[o : o + K]
-    cand_ix = ibuf[:cap]
-    tmp_ix = ibuf[cap : cap + c]
     n_flags = 8 * ((max(n_sample, n_block) + 63) // 64)
-    flags = ibuf[cap + c : cap + c + n_flags].view(np.uint8)
-    status = 0
-    done = False
-    if n_sample < K:
-        thr = _bracket(g, n_sample, rank, np.int64(_BISECTIONS))[1]
-        margin = _filter_margin(d)
-        m = _filtered_candidates(g, K, c, thr, margin, cand, cand_ix, work, flags, n_block)
-        if m == c and not real:  # the c nearest, no tie at the c-th: no distance needed
-            for i in range(c):
-                out[i] = cand_ix[i]
-            done = True
-        elif m >= c:
-            _exact_dists(protos, u, cand_ix, m, cand)
-            kth = _kth_smallest(cand, m, c, work)
-            _emit(cand, cand_ix, m, c, kth, out, dist)
-            done = True
-        else:
-            status = 1
-    if not done:
-        _sqdist_block(protos, u, 0, K, full)
-        if K <= n_work:  # always so for a small K, which skips the sample (n_sample == K)
-            kth = _kth_smallest(full, K, c, work)  # selects in ``work``: ``full`` stays in order
-        else:
-            kth = _quickselect(full, K, c - 1)
-            # The selection reordered ``full``: recompute the distances in index order.
-            _sqdist_block(protos, u, 0, K, full)
-        _emit(full, None, K, c, kth, out, dist)
-    if real:
-        _stable_sort_pairs(dist, out, c, tmp, tmp_ix)
+    flags = ibuf[c + K : c + K + n_flags].view(np.uint8)
+    filt = ibuf[c + K + n_flags :].view(np.float32)
+    return ibuf[c : c + K], flags, filt[:d], filt[d : d + K]
+
+
+@njit(cache=CACHE, fastmath=FASTMATH)
+def _skc_encode(x, fparams, protos, iparams, fbuf, ibuf, out):  # pragma: no cover - compiled
+    """Write the c nearest prototypes to ``x`` into ``out``, in index order (binary SKC).
+
+    Returns 0, 1 when the threshold estimate failed (rare), -1 for a NaN in ``x``, -2 for a
+    wrong length and -3 if the buffers were too small (a bug).
+    """
+    return _skc_nearest(x, fparams, protos, iparams, fbuf, ibuf, out, False)
+
+
+@njit(cache=CACHE, fastmath=FASTMATH)
+def _skc_encode_real(x, fparams, protos, iparams, fbuf, ibuf, out):  # pragma: no cover
+    """:func:`_skc_encode` with ``out`` ordered by (distance, index) (real-valued SKC).
+
+    A root of its own: binary coders compile no sort.
+    """
+    status = _skc_nearest(x, fparams, protos, iparams, fbuf, ibuf, out, True)
+    if status >= 0:
+        d, c = fparams.shape[1], iparams[1]
+        _stable_sort_pairs(fbuf[d : d + c], out, c, fbuf[d + c : d + 2 * c], ibuf[:c])
     return status

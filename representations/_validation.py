@@ -123,9 +123,14 @@ def check_out(out: object, n: int) -> None:
 
 
 def raise_status(status: int, x: np.ndarray, d: int) -> None:
-    """Raise the error a kernel reported for observation ``x``: -1 NaN, -2 wrong length."""
+    """Raise the error a kernel reported for observation ``x``: -1 NaN, -2 wrong length.
+
+    -3 is selective Kanerva's guard on its candidate buffers, which hold every prototype.
+    """
     if status == -2:
         raise ValueError(f"x must have shape ({d},), got {x.shape}")
+    if status == -3:
+        raise RuntimeError("selective Kanerva candidates overflowed their buffers (a bug)")
     raise_nan("x")
 
 

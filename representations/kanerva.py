@@ -20,7 +20,7 @@ import numpy as np
 from numba import types
 
 from ._entry import F64_ANY, I64_ANY, array, entry_point
-from ._kanerva_kernels import _kanerva_batch, _kanerva_encode, _skc_encode
+from ._kanerva_kernels import _kanerva_batch, _kanerva_encode, _skc_encode, _skc_encode_real
 from ._validation import (
     as_batch,
     as_observation,
@@ -232,13 +232,15 @@ class SelectiveKanervaCoder(_PrototypeCoder):
 
     The selection is exact whatever the input; its speed relies on a threshold estimated from
     the first prototypes, and ``fallbacks`` counts the encodings (rare) where that estimate
-    failed and an exact pass over all distances was needed. Memory: 8 d K + 4 K bytes of
-    prototypes (two layouts and their norms), scratch of a few times c plus 4 K bytes of
-    filter values, and K distances touched only by that exact pass.
+    failed and every prototype became a candidate. Memory: 8 d K + 4 K bytes of prototypes
+    (two layouts and their norms), 4 K bytes of filter values, and candidate buffers sized
+    for all K prototypes (12 or 16 bytes each) but touched only as far as the candidates
+    reach: a few times c, all K only when the estimate failed.
     """
 
-    kernels: ClassVar[tuple[Any, ...]] = (_skc_encode,)
-    """The numba kernels it calls, roots of their call trees (compiled on first use, cached)."""
+    kernels: ClassVar[tuple[Any, ...]] = (_skc_encode, _skc_encode_real)
+    """The numba kernels it calls, roots of their call trees (compiled on first use, cached):
+    binary coders the first, real-valued ones the second (see :meth:`kernels_for`)."""
 
     def __init__(
         self,
@@ -283,31 +285,29 @@ class SelectiveKanervaCoder(_PrototypeCoder):
         self.values.flags.writeable = False
         self._sizes(K, c)
         d = self.low.size
-        n_work = max(self._n_sample, self._cap)
-        # The last K entries are touched only by the exact fallback pass: untouched pages of
-        # np.empty cost no memory.
-        self._fbuf = np.empty(d + n_work + self._cap + 2 * c + K, dtype=dtype)
+        # Candidate buffers for all K prototypes: untouched pages of np.empty cost no memory.
+        self._fbuf = np.empty(d + 2 * c + 2 * K, dtype=dtype)
         n_flags = 8 * -(-max(self._n_sample, BLOCK) // 64)  # _collect's flag bytes, in int64
         n_filter = -(-(d + K) // 2)  # float32 query and filter values, in int64
-        self._ibuf = np.empty(self._cap + c + n_flags + n_filter, dtype=np.int64)
-        self._iparams = np.array(
-            [K, c, self._n_sample, self._rank, self._cap, self.real_valued], dtype=np.int64
-        )
+        self._ibuf = np.empty(c + K + n_flags + n_filter, dtype=np.int64)
+        self._iparams = np.array([K, c, self._n_sample, self._rank], dtype=np.int64)
         self.fallbacks = 0
-        self._encode = entry_point(_skc_encode, _skc_signature(precision))
+        self._encode = entry_point(self.kernels_for(self.real_valued)[0], _skc_signature(precision))
+
+    @classmethod
+    def kernels_for(cls, real_valued: bool) -> tuple[Any, ...]:
+        """The kernels a binary (or real-valued) coder calls: a real-valued one also sorts."""
+        return cls.kernels[1:] if real_valued else cls.kernels[:1]
 
     def _sizes(self, K: int, c: int) -> None:
-        """Threshold sample size, its rank and the candidate capacity (see the kernels)."""
+        """Threshold sample size and its rank (see the kernels)."""
         p = c / K
         n_sample = max(SAMPLE_MIN, math.ceil(SAMPLE_HITS / p), K // 64)
         if n_sample >= K // 2:
             n_sample = K
         hits = n_sample * p
-        rank = min(n_sample, math.ceil(hits + SAMPLE_SIGMAS * math.sqrt(hits)) + 1)
         self._n_sample = n_sample
-        self._rank = rank
-        # Twice the expected candidates, plus room for one whole block or the sample.
-        self._cap = 2 * math.ceil(K * rank / n_sample) + 64 + max(BLOCK, n_sample)
+        self._rank = min(n_sample, math.ceil(hits + SAMPLE_SIGMAS * math.sqrt(hits)) + 1)
 
     def _run(self, x: np.ndarray, out: np.ndarray) -> None:
         status = self._encode(

@@ -327,7 +327,7 @@ def _skc(name: str, label: str, real_valued: bool) -> Representation:
             "seed": seed,
         },
         check=_check_skc,
-        kernels=SelectiveKanervaCoder.kernels,
+        kernels=SelectiveKanervaCoder.kernels_for(real_valued),
     )
 
 

@@ -80,19 +80,20 @@ def test_ties_go_to_the_lower_index(real_valued):
 
 
 @pytest.mark.parametrize("too", ["many", "few"])
-def test_unrepresentative_sample_falls_back_to_the_exact_answer(too):
+def test_unrepresentative_sample_still_gives_the_exact_answer(too):
     K, d = 20000, 3
     coder = SelectiveKanervaCoder(np.zeros(d), np.ones(d), K, 0.01, 0)
     prototypes = RNG.random((K, d)).astype(np.float32)
     u = np.full(d, 0.5)
-    # A far sample sets a loose threshold (too many candidates); a sample whose nearest
-    # prototypes sit exactly on u sets a zero threshold (fewer than c candidates).
+    # A far sample sets a loose threshold (many candidates: only slower); a sample whose
+    # nearest prototypes sit exactly on u sets a zero threshold (fewer than c candidates:
+    # every prototype becomes one, counted as a fallback).
     prototypes[: coder._n_sample] = 1.0
     if too == "few":
         prototypes[: coder._rank] = 0.5
     coder = _with_prototypes(coder, prototypes)
     assert np.array_equal(coder.encode(u), np.sort(nearest(prototypes, u, coder.c, np.float32)))
-    assert coder.fallbacks == 1
+    assert coder.fallbacks == (1 if too == "few" else 0)
 
 
 def test_all_prototypes_equal_selects_the_first_c():

@@ -46,7 +46,7 @@ def test_needed_units_are_the_cheapest_run_of_each_unit(tmp_path):
     for spec in runs:
         for unit in (("learner", 0), ("coder", spec.entry.kernels)):
             by_unit.setdefault(unit, []).append(spec)
-    assert len(by_unit) == len(units) == 3  # the learner, tile coding, SKC (binary and real)
+    assert len(by_unit) == len(units) == 4  # the learner, tile coding, binary and real SKC
     assert {u[1] for u in by_unit if u[0] == "coder"} == {u[1] for u in units if u[0] == "coder"}
     for (part, kernels), spec in units.items():
         group = by_unit[(part, 0 if part == "learner" else kernels)]
@@ -129,7 +129,7 @@ def test_after_a_warm_up_in_another_process_no_run_compiles_anything(tmp_path):
         assert done.returncode == 0, done.stderr
         return done.stdout.split("\n")
 
-    assert python(WARM_UP)[0] == "3"  # cold: the learner, tile coding and SKC
+    assert python(WARM_UP)[0] == "4"  # cold: the learner, tile coding, binary and real SKC
     cold_after, compiled = python(RUN_ALL)[:2]
     assert cold_after == "0"
     assert compiled == "[]"
@@ -138,7 +138,7 @@ def test_after_a_warm_up_in_another_process_no_run_compiles_anything(tmp_path):
 def test_warmup_command_runs_each_kind(tmp_path, capsys):
     (tmp_path / "tiny.toml").write_text(TINY)
     assert cli_main(["warmup", str(tmp_path / "tiny.toml")]) == 0
-    assert "3 units of kernels ready for 1 configs" in capsys.readouterr().out
+    assert "4 units of kernels ready for 1 configs" in capsys.readouterr().out
 
 
 def test_warmup_without_configs_is_a_one_line_error(tmp_path, monkeypatch, capsys):
