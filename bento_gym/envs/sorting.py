@@ -66,9 +66,13 @@ def _command(action, centre, half, ctrl):
     return True
 
 
-@numba.njit(cache=CACHE, nogil=True)
+@numba.njit(cache=CACHE, nogil=True, inline="always")
 def _max_abs(x, start, stop, offset):
-    """The largest ``|x[start + i] - offset[i]|`` below ``stop``; NaN if one of them is NaN."""
+    """The largest ``|x[start + i] - offset[i]|`` below ``stop``; NaN if one of them is NaN.
+
+    Inlined into :func:`_observe`: compiled apart, its three calls' argument types made three
+    specializations (half a second on a cold cache).
+    """
     top = 0.0
     for i in range(start, stop):
         a = abs(x[i] - offset[i - start])
