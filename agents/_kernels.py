@@ -88,6 +88,17 @@ STATE_TYPES = (
 )
 """numba types of a learner's ``rec``, ``hist``, ``st`` and ``it``, for explicit signatures."""
 
+STEP_TYPES = (
+    *STATE_TYPES,
+    numba.types.Array(numba.int64, 2, "C"),
+    numba.int64,
+    numba.types.Array(numba.int64, 1, "A"),
+    numba.types.Array(numba.float64, 1, "A"),
+    numba.float64,
+    numba.float64,
+)
+"""numba types of :func:`_step_group`'s arguments: the one signature every caller uses."""
+
 
 @numba.njit(inline="always", **_JIT)
 def _any(a):
@@ -248,11 +259,12 @@ def _start(rec, hist, st, it, base, hbase, n_col, idx, val):
     _set_current(st, it, idx, val)
 
 
-@numba.njit(**_JIT, **INTERNAL)
+@numba.njit(inline="always", **_JIT)
 def _advance(rec, hist, st, it, base, hbase, n_col, idx, val, gamma):
     """One transition of a group into the state ``idx`` (cumulants in ``st[CUMULANT]``).
 
-    O(active * G); the predictions are left in ``st[OUT]``.
+    O(active * G); the predictions are left in ``st[OUT]``. Inlined into its one caller,
+    :func:`_step_group`.
     """
     n_cur = it[COUNTERS, N_CUR]
     cidx = _any(it[CUR_IDX, :n_cur])
@@ -360,26 +372,29 @@ def _step_all(rec, hist, st, it, layout, cols, idx, val, cums, gammas, out):
                 return BAD_CUMULANT
             st[grp, CUMULANT, g] = c
     for grp in range(n_groups):
-        lay = layout[grp]
-        _advance(rec, hist, st[grp], it[grp], lay[REC_BASE], lay[HIST_BASE], lay[N_COLS],
-                 idx, val, gammas[grp])  # fmt: skip
+        _step_group(rec, hist, st, it, layout, grp, idx, val, st[grp, CUMULANT, 0], gammas[grp])
     _scatter(st, layout, cols, out)
     return OK
 
 
 @numba.njit(**_JIT)
-def _step_one(rec, hist, st, it, idx, val, c, gamma):
-    """:func:`_step_all` for one group of one column, with a scalar cumulant and gamma.
+def _step_group(rec, hist, st, it, layout, grp, idx, val, c, gamma):
+    """One checked transition of group ``grp``; the online learner's entry point.
 
-    Fewer arguments make the call from Python cheaper (the online learner's hot path).
-    Returns the prediction; NaN also on failure, with the reason in
-    ``it[0, COUNTERS, ERROR]`` (changing nothing).
+    ``c`` is the cumulant of the group's first column (written to ``st[grp, CUMULANT, 0]``;
+    any others must be there already), ``gamma`` its continuation. Returns the first
+    column's prediction; NaN also on failure, with the reason in
+    ``it[grp, COUNTERS, ERROR]`` (changing nothing). :func:`_run_all` and
+    :func:`_step_all` step each group through it, after checking everything themselves: one
+    compiled tree serves the online step and the stream (compiled apart, the two trees cost
+    a cold cache about a second more).
     """
-    counters = it[0, COUNTERS]
+    counters = it[grp, COUNTERS]
     code = OK
     if counters[STARTED] == 0:
         code = NOT_STARTED
-    elif _no_room(hist, it, idx.shape[0]):
+    elif idx.shape[0] > it.shape[2] or counters[EPOCH] + 2 > hist.shape[0]:
+        # this group's room only: another group may already have stepped (see _no_room)
         code = NEED_ROOM
     else:
         code = _check_features(idx, val, rec.shape[0])
@@ -390,9 +405,11 @@ def _step_one(rec, hist, st, it, idx, val, c, gamma):
     counters[ERROR] = code
     if code != OK:
         return np.nan
-    st[0, CUMULANT, 0] = c
-    _advance(rec, hist, st[0], it[0], np.int64(0), np.int64(0), np.int64(1), idx, val, gamma)
-    return st[0, OUT, 0]
+    lay = layout[grp]
+    st[grp, CUMULANT, 0] = c
+    _advance(rec, hist, st[grp], it[grp], lay[REC_BASE], lay[HIST_BASE], lay[N_COLS],
+             idx, val, gamma)  # fmt: skip
+    return st[grp, OUT, 0]
 
 
 @numba.njit(**_JIT)
@@ -420,8 +437,8 @@ def _run_all(rec, hist, st, it, layout, cols, flat_idx, offsets, flat_val, cs, g
             else:
                 for g in range(n_col):
                     st[grp, CUMULANT, g] = cs[t, cols[ob + g]]
-                _advance(rec, hist, st[grp], it[grp], base, hbase, n_col, idx, val,
-                         gammas[t, grp])  # fmt: skip
+                _step_group(rec, hist, st, it, layout, grp, idx, val, st[grp, CUMULANT, 0],
+                            gammas[t, grp])  # fmt: skip
         _scatter(st, layout, cols, out[t])
     return n_rows
 

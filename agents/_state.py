@@ -48,6 +48,15 @@ def run_entry() -> Callable:
     return kn._run_all.compile((*kn.STATE_TYPES, *table, *rows, *per_row))
 
 
+def step_entry() -> Callable:
+    """:func:`agents._kernels._step_group` compiled (or loaded from cache) for its one signature.
+
+    Calling the entry point skips numba's per-call type dispatch (about half of a step from
+    Python); callers pass exactly :data:`agents._kernels.STEP_TYPES`.
+    """
+    return kn._step_group.compile(kn.STEP_TYPES)
+
+
 class Group(NamedTuple):
     """One dutch trace: its step size, trace decay and number of weight columns."""
 
@@ -209,14 +218,16 @@ class TraceGroups:
         return self.out
 
     def retry_one(self, idx: np.ndarray, val: np.ndarray, c: float, gamma: float) -> float:
-        """After :func:`agents._kernels._step_one` returned NaN: grow and retry, or raise.
+        """After :func:`agents._kernels._step_group` returned NaN: grow and retry, or raise.
 
         NaN with no error is a diverged learner's prediction, returned as it is.
         """
         code = self.it[0, kn.COUNTERS, kn.ERROR]
         if code == kn.NEED_ROOM:
             self.reserve(2, idx.shape[0])
-            pred = kn._step_one(self.rec, self.hist, self.st, self.it, idx, val, c, gamma)
+            pred = step_entry()(
+                self.rec, self.hist, self.st, self.it, self.layout, 0, idx, val, c, gamma
+            )
             code = self.it[0, kn.COUNTERS, kn.ERROR]
         else:
             pred = np.nan

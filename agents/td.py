@@ -60,15 +60,13 @@ is raised, so a sweep survives; callers must check ``diverged``.
 
 from __future__ import annotations
 
-import functools
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from typing import Any, ClassVar
 
 import numpy as np
-from numba import types
 
-from agents._kernels import STATE_TYPES, _run_all, _step_one
-from agents._state import EMPTY, Group, TraceGroups, cumulant_array
+from agents._kernels import _run_all, _step_group
+from agents._state import EMPTY, Group, TraceGroups, cumulant_array, step_entry
 from agents._validation import (
     check_alpha,
     check_count,
@@ -85,18 +83,6 @@ _INT64 = np.dtype(np.int64)
 _FLOAT64 = np.dtype(np.float64)
 _NP_FLOAT = np.float64
 _EMPTY = EMPTY
-
-
-@functools.cache
-def _step_entry() -> Callable:
-    """``_step_one`` compiled (or loaded from cache) for the fast path's one signature.
-
-    Calling the entry point of one signature skips numba's per-call type dispatch (about half
-    of a step from Python); the caller passes exactly these types (checked on the fast path).
-    """
-    f64 = types.float64
-    indices, values = types.Array(types.int64, 1, "A"), types.Array(f64, 1, "A")
-    return _step_one.compile((*STATE_TYPES, indices, values, f64, f64))
 
 
 class SharedTraceTD:
@@ -272,7 +258,7 @@ class TrueOnlineTD:
         alpha_per_active: Divide ``alpha`` by the number of active indices of each state.
     """
 
-    kernels: ClassVar[tuple[Any, ...]] = (_step_one, _run_all)
+    kernels: ClassVar[tuple[Any, ...]] = (_step_group, _run_all)
     """The numba kernels it calls, roots of their call trees (compiled on first use, cached)."""
 
     def __init__(
@@ -282,7 +268,7 @@ class TrueOnlineTD:
             n_features, alpha=alpha, lam=lam, alpha_per_active=alpha_per_active
         )
         self._state = self._core._state
-        self._step = _step_entry()
+        self._step = step_entry()
 
     n_features = property(lambda self: self._core.n_features, doc="Feature vector length.")
     alpha = property(lambda self: self._core.alpha, doc="Step size as given.")
@@ -357,10 +343,11 @@ class TrueOnlineTD:
             )
         ):
             idx, val = indices, _EMPTY if values is None else values
-            pred = self._step(state.rec, state.hist, state.st, state.it, idx, val, cumulant, gamma)
         else:
             idx, val = state.features(indices, values)
-            pred = _step_one(state.rec, state.hist, state.st, state.it, idx, val, cumulant, gamma)
+        pred = self._step(
+            state.rec, state.hist, state.st, state.it, state.layout, 0, idx, val, cumulant, gamma
+        )
         if pred != pred:  # diverged, or refused: the state says which
             return state.retry_one(idx, val, cumulant, gamma)
         return pred

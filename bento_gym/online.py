@@ -19,7 +19,7 @@ import numpy as np
 from numba import njit, types
 
 from agents import TrueOnlineTD
-from agents._kernels import STATE_TYPES, _step_one
+from agents._kernels import STATE_TYPES, _step_group
 from agents._state import EMPTY
 from agents._validation import check_real, check_unit
 from bento_gym.jit import CACHE
@@ -32,18 +32,18 @@ __all__ = ["OnlineSKC"]
 
 @njit(cache=CACHE)
 def _skc_td_step(
-    encode, x, fparams, protos, iparams, fbuf, ibuf, out, rec, hist, st, it, val, c, gamma
+    encode, x, fparams, protos, iparams, fbuf, ibuf, out, rec, hist, st, it, layout, val, c, gamma
 ):  # pragma: no cover - compiled
     """Encode ``x`` into ``out`` by the coder's kernel ``encode``, then one learner step on it.
 
     Returns ``(prediction, status)``: ``status`` is the encoder's (negative: refused, nothing
     learned); the prediction is NaN also when the learner refused the step (see
-    ``agents._kernels._step_one``).
+    ``agents._kernels._step_group``).
     """
     status = encode(x, fparams, protos, iparams, fbuf, ibuf, out)
     if status < 0:
         return np.nan, status
-    return _step_one(rec, hist, st, it, out, val, c, gamma), status
+    return _step_group(rec, hist, st, it, layout, np.int64(0), out, val, c, gamma), status
 
 
 @functools.cache
@@ -51,7 +51,7 @@ def _entry(precision: str, real_valued: bool) -> Callable:
     """``_skc_td_step`` compiled (or loaded from cache) for a coder of this kind."""
     f64 = types.float64
     (encode,) = SelectiveKanervaCoder.kernels_for(real_valued)
-    learner = (*STATE_TYPES, types.Array(f64, 1, "A"), f64, f64)
+    learner = (*STATE_TYPES, types.Array(types.int64, 2, "C"), types.Array(f64, 1, "A"), f64, f64)
     return _skc_td_step.compile((numba.typeof(encode), *_skc_signature(precision), *learner))
 
 
@@ -109,8 +109,8 @@ class OnlineSKC:
         state = self.learner._state
         pred, status = self._step(
             self._encode, x, coder._fparams, coder._protos, coder._iparams, coder._fbuf,
-            coder._ibuf, self._out, state.rec, state.hist, state.st, state.it, self._values,
-            cumulant, gamma,
+            coder._ibuf, self._out, state.rec, state.hist, state.st, state.it, state.layout,
+            self._values, cumulant, gamma,
         )  # fmt: skip
         if status < 0:
             raise_status(status, x, coder.n_dims)
