@@ -82,6 +82,9 @@ def _max_abs(x, start, stop, offset):
     return top
 
 
+_ZEROS = np.zeros(max(len(HOME), 3))
+"""The zero offsets of :func:`_max_abs` (a constant of the kernel: no allocation per step)."""
+
 # Entries of the int array ``index`` of _observe: the pads' touch sensor addresses, the object's
 # first qpos and qvel addresses, then the observed signals' indices.
 _INDEX = _TOUCH_FIXED, _TOUCH_MOVING, _OBJECT_QPOS, _OBJECT_QVEL, _SELECT = range(5)
@@ -100,11 +103,13 @@ def _observe(qpos, qvel, force, sensordata, readings, noise, table, bounds, inde
         arm's largest joint offset from ``HOME`` and its largest joint speed.
     """
     read_servos(qpos, qvel, force, noise, table, readings)
-    signals = readings.reshape(readings.size)
     select = index[_SELECT:]
     obs = np.empty(select.shape[0])
+    per_servo = readings.shape[1]
     for k in range(select.shape[0]):
-        v = signals[select[k]]  # clipped as np.maximum / np.minimum would (NaN stays NaN)
+        # the signal's index in the flattened readings; clipped as np.maximum / np.minimum
+        # would (NaN stays NaN)
+        v = readings[select[k] // per_servo, select[k] % per_servo]
         if v < bounds[0, k]:
             v = bounds[0, k]
         elif v > bounds[1, k]:
@@ -117,9 +122,9 @@ def _observe(qpos, qvel, force, sensordata, readings, noise, table, bounds, inde
         obs,
         touching,
         qpos[index[_OBJECT_QPOS] + 2],
-        _max_abs(qvel, object_qvel, object_qvel + 3, np.zeros(3)),
+        _max_abs(qvel, object_qvel, object_qvel + 3, _ZEROS),
         _max_abs(qpos, 0, n, HOME),
-        _max_abs(qvel, 0, n, np.zeros(n)),
+        _max_abs(qvel, 0, n, _ZEROS),
     )
 
 
