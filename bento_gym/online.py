@@ -32,7 +32,23 @@ __all__ = ["OnlineSKC"]
 
 @njit(cache=CACHE)
 def _skc_td_step(
-    encode, x, fparams, protos, iparams, fbuf, ibuf, out, rec, hist, st, it, layout, val, c, gamma
+    encode,
+    x,
+    fparams,
+    protos,
+    ibuf,
+    fbuf,
+    gbuf,
+    flags,
+    out,
+    rec,
+    hist,
+    st,
+    it,
+    layout,
+    val,
+    c,
+    gamma,
 ):  # pragma: no cover - compiled
     """Encode ``x`` into ``out`` by the coder's kernel ``encode``, then one learner step on it.
 
@@ -40,7 +56,7 @@ def _skc_td_step(
     learned); the prediction is NaN also when the learner refused the step (see
     ``agents._kernels._step_group``).
     """
-    status = encode(x, fparams, protos, iparams, fbuf, ibuf, out)
+    status = encode(x, fparams, protos, ibuf, fbuf, gbuf, flags, out)
     if status < 0:
         return np.nan, status
     return _step_group(rec, hist, st, it, layout, np.int64(0), out, val, c, gamma), status
@@ -108,8 +124,8 @@ class OnlineSKC:
             gamma = check_unit("gamma", gamma)
         state = self.learner._state
         pred, status = self._step(
-            self._encode, x, coder._fparams, coder._protos, coder._iparams, coder._fbuf,
-            coder._ibuf, self._out, state.rec, state.hist, state.st, state.it, state.layout,
+            self._encode, x, coder._fparams, coder._flat, coder._ibuf, coder._fbuf, coder._gbuf,
+            coder._flags, self._out, state.rec, state.hist, state.st, state.it, state.layout,
             self._values, cumulant, gamma,
         )  # fmt: skip
         if status < 0:

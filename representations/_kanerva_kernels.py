@@ -30,16 +30,19 @@ allocation-free:
 
 Scratch layouts (allocated once by the coder):
 
-- ``protos`` float32 (n_blocks, 2 d + 1, B): per block, one row per dimension, the squared
-  norms, then the block's prototypes one after the other (for gathering candidates).
+- ``protos`` float32 (n_blocks, 2 d + 1, B), B = ``BLOCK``: per block, one row per dimension,
+  the squared norms, then the block's prototypes one after the other (for gathering
+  candidates). Kanerva coding takes it so; selective Kanerva coding takes its flat view.
 - ``fparams`` float64 (2, d): rows ``low`` and ``1 / (high - low)``.
-- ``iparams`` int64: ``[K, c, S, r]`` (few arguments: numba's call overhead grows with each
-  one).
-- ``fbuf`` float64 or float32: ``[u (d) | dist (c) | tmp (c) | work (K) | cand (K)]``;
-  ``ibuf`` int64: ``[tmp_index (c) | cand_index (K) | flags | q (d) and g (K) as float32]``,
-  ``flags`` viewed as ``max(S, B)`` bytes (rounded up to 64) for the candidate search. The
-  candidate buffers hold every prototype but are touched only as far as the candidates
-  reach (all K only when the threshold failed).
+- ``ibuf`` int64: ``[K, c, S, r | tmp_index (c) | cand_index (K)]``.
+- ``fbuf`` float64 or float32: ``[u (d) | dist (c) | tmp (c) | work (K) | cand (K)]``.
+- ``gbuf`` float32: ``[q (d) | g (K)]``; ``flags`` uint8: ``max(S, B)`` bytes rounded up to
+  64, for the candidate search.
+
+Separate typed buffers rather than views of one: each kind of ``ndarray.view`` costs numba a
+quarter of a second to compile, against a few tens of nanoseconds per extra argument. The
+candidate buffers hold every prototype but are touched only as far as the candidates reach
+(all K only when the threshold failed).
 """
 
 from __future__ import annotations
@@ -49,7 +52,7 @@ from numba import njit
 from numba.cpython.unsafe.numbers import trailing_zeros
 
 from ._scaling import _clip_scaled
-from .config import CACHE, FASTMATH, FILTER_FASTMATH, INTERNAL
+from .config import BLOCK, CACHE, FASTMATH, FILTER_FASTMATH, INTERNAL
 
 __all__ = ["_kanerva_batch", "_kanerva_encode", "_skc_encode", "_skc_encode_real"]
 
@@ -432,6 +435,11 @@ def _emit(dist, index, m, c, kth, out_idx, out_d):  # pragma: no cover - compile
 _U32 = 2.0**-24
 """Unit roundoff of float32."""
 
+_BLOCK = np.uint64(BLOCK)
+
+_HEADER = 4
+"""``ibuf`` starts with ``[K, c, S, r]`` (see the module docstring)."""
+
 
 @njit(cache=CACHE, inline="always")
 def _filter_margin(d):  # pragma: no cover - compiled
@@ -452,67 +460,68 @@ def _filter_margin(d):  # pragma: no cover - compiled
 
 
 @njit(cache=CACHE, **INTERNAL)
-def _dim(q, j):  # pragma: no cover - compiled
-    """Row ``j`` of a block and ``q[j]``, or (past the last dimension) the norm row and 0."""
+def _dim(q, j, first):  # pragma: no cover - compiled
+    """Where row ``j`` of a block starts (``first`` + j rows) and ``q[j]``.
+
+    Past the last dimension: the norm row and 0.
+    """
     d = q.shape[0]
     if j < d:
-        return np.uint64(j), q[j]
-    return np.uint64(d), np.float32(0.0)
+        return first + np.uint64(j) * _BLOCK, q[j]
+    return first + np.uint64(d) * _BLOCK, np.float32(0.0)
 
 
 @njit(cache=CACHE, fastmath=FILTER_FASTMATH, **INTERNAL)
 def _filter_rows(protos, b, q, shift, lo, hi, out):  # pragma: no cover - compiled
-    """``out[i - lo] = protos[b, d, i] + shift + sum_j protos[b, j, i] * q[j]`` in float32.
+    """``out[i - lo] = P[b, d, i] + shift + sum_j P[b, j, i] * q[j]`` in float32.
 
-    Block ``b`` of the prototypes (2 d + 1, B) holds the squared norms in row ``d``. Four
-    dimensions per pass, summed pairwise (short dependency chains; the error bound of
-    ``_filter_margin`` holds for any order and for fused multiply-adds, which
-    ``FILTER_FASTMATH`` allows); a last pass short of four adds exact zeros. The block is
-    indexed directly (no array views: each costs reference counting per call).
+    ``P`` is the blocked (n_blocks, 2 d + 1, BLOCK) prototype array, ``protos`` its flat
+    view; block ``b`` holds the squared norms in row ``d``. Four dimensions per pass, summed
+    pairwise (short dependency chains; the error bound of ``_filter_margin`` holds for any
+    order and for fused multiply-adds, which ``FILTER_FASTMATH`` allows); a last pass short of
+    four adds exact zeros.
     """
     d = q.shape[0]
     # Unsigned positions: no negative-index wraparound code, which would block vectorising.
-    first = np.uint64(lo)
-    last = np.uint64(d)
+    rows = np.uint64(2 * d + 1)
+    first = (np.uint64(b) * rows) * _BLOCK + np.uint64(lo)
+    norms = first + np.uint64(d) * _BLOCK
     n = np.uint64(hi - lo)
     for j in range(0, d, 4):
-        j0, q0 = _dim(q, j)
-        j1, q1 = _dim(q, j + 1)
-        j2, q2 = _dim(q, j + 2)
-        j3, q3 = _dim(q, j + 3)
+        p0, q0 = _dim(q, j, first)
+        p1, q1 = _dim(q, j + 1, first)
+        p2, q2 = _dim(q, j + 2, first)
+        p3, q3 = _dim(q, j + 3, first)
         if j == 0:
             for k in range(n):
-                i = first + k
-                s0 = protos[b, j0, i] * q0 + protos[b, j1, i] * q1
-                s1 = protos[b, j2, i] * q2 + protos[b, j3, i] * q3
-                out[k] = (protos[b, last, i] + shift) + (s0 + s1)
+                s0 = protos[p0 + k] * q0 + protos[p1 + k] * q1
+                s1 = protos[p2 + k] * q2 + protos[p3 + k] * q3
+                out[k] = (protos[norms + k] + shift) + (s0 + s1)
         else:
             for k in range(n):
-                i = first + k
-                s0 = protos[b, j0, i] * q0 + protos[b, j1, i] * q1
-                s1 = protos[b, j2, i] * q2 + protos[b, j3, i] * q3
+                s0 = protos[p0 + k] * q0 + protos[p1 + k] * q1
+                s1 = protos[p2 + k] * q2 + protos[p3 + k] * q3
                 out[k] += s0 + s1
 
 
 @njit(cache=CACHE, inline="always")
 def _filter_all(protos, q, shift, K, out):  # pragma: no cover - compiled
     """The filter values (see ``_filter_rows``) of all ``K`` prototypes into ``out[:K]``."""
-    B = protos.shape[2]
-    for start in range(0, K, B):
-        stop = min(start + B, K)
-        _filter_rows(protos, start // B, q, shift, 0, stop - start, out[start:])
+    for start in range(0, K, BLOCK):
+        stop = min(start + BLOCK, K)
+        _filter_rows(protos, start // BLOCK, q, shift, 0, stop - start, out[start:])
 
 
 @njit(cache=CACHE, inline="always", fastmath=FASTMATH)
 def _exact_dists(protos, u, index, m, out):  # pragma: no cover - compiled
     """``out[k]`` = squared distance to prototype ``index[k]``, as ``_sqdist_rows`` sums it.
 
-    Reads the prototype-major copy in each block (rows ``d + 1`` on): one cache line or two
-    per prototype instead of one per dimension.
+    Reads the prototype-major copy in each block (rows ``d + 1`` on) of the flat prototypes:
+    one cache line or two per prototype instead of one per dimension.
     """
-    rows, B = protos.shape[1], protos.shape[2]
     d = u.shape[0]
-    flat = protos.reshape(protos.size)
+    rows, B = 2 * d + 1, BLOCK
+    flat = protos
     zero = out.dtype.type(0.0)
     k = 0
     # Four candidates at a time: independent sums overlap (each keeps its order).
@@ -613,17 +622,18 @@ def _query(u, q):  # pragma: no cover - compiled
 
 
 @njit(cache=CACHE, inline="always", fastmath=FASTMATH)
-def _skc_nearest(x, fparams, protos, iparams, fbuf, ibuf, out, real):  # pragma: no cover
+def _skc_nearest(x, fparams, protos, ibuf, fbuf, gbuf, flags, out, real):  # pragma: no cover
     """The c nearest prototypes to ``x`` into ``out`` (index order), their distances in ``dist``.
 
     ``real`` (a constant) asks for every distance, even when no tie needs one. Returns 0, 1
     when the threshold sample admitted too few candidates (every prototype then is one), -1
     for a NaN in ``x`` and -2 for a wrong length.
     """
-    K, c, n_sample, rank = iparams[0], iparams[1], iparams[2], iparams[3]
+    K, c, n_sample, rank = ibuf[0], ibuf[1], ibuf[2], ibuf[3]
     d = fparams.shape[1]
     u, dist, work, cand = _float_buffers(fbuf, d, K, c)
-    cand_ix, flags, q, g = _int_buffers(ibuf, d, K, c, n_sample, protos.shape[2])
+    cand_ix = ibuf[_HEADER + c : _HEADER + c + K]
+    q, g = gbuf[:d], gbuf[d : d + K]
     status = _scale_unit(x, fparams, u)
     if status < 0:
         return status
@@ -632,7 +642,7 @@ def _skc_nearest(x, fparams, protos, iparams, fbuf, ibuf, out, real):  # pragma:
     margin = _filter_margin(d)
     m = np.int64(-1)
     for _ in range(2):
-        m = _filtered_candidates(g, K, c, thr, margin, cand, cand_ix, work, flags, protos.shape[2])
+        m = _filtered_candidates(g, K, c, thr, margin, cand, cand_ix, work, flags, BLOCK)
         if m >= c:
             break
         thr = np.float32(np.inf)  # rare: the sample's threshold admitted fewer than c
@@ -654,36 +664,25 @@ def _float_buffers(fbuf, d, K, c):  # pragma: no cover - compiled
     return fbuf[:d], fbuf[d : d + c], fbuf[d + 2 * c : d + 2 * c + K], fbuf[d + 2 * c + K :]
 
 
-@njit(cache=CACHE, inline="always")
-def _int_buffers(ibuf, d, K, c, n_sample, n_block):  # pragma: no cover - compiled
-    """``cand_ix`` (K), the flag bytes, the float32 query ``q`` (d) and filter values ``g`` (K).
-
-    They follow ``tmp_ix`` (c) in ``ibuf``.
-    """
-    n_flags = 8 * ((max(n_sample, n_block) + 63) // 64)
-    flags = ibuf[c + K : c + K + n_flags].view(np.uint8)
-    filt = ibuf[c + K + n_flags :].view(np.float32)
-    return ibuf[c : c + K], flags, filt[:d], filt[d : d + K]
-
-
 @njit(cache=CACHE, fastmath=FASTMATH)
-def _skc_encode(x, fparams, protos, iparams, fbuf, ibuf, out):  # pragma: no cover - compiled
+def _skc_encode(x, fparams, protos, ibuf, fbuf, gbuf, flags, out):  # pragma: no cover
     """Write the c nearest prototypes to ``x`` into ``out``, in index order (binary SKC).
 
     Returns 0, 1 when the threshold estimate failed (rare), -1 for a NaN in ``x``, -2 for a
     wrong length and -3 if the buffers were too small (a bug).
     """
-    return _skc_nearest(x, fparams, protos, iparams, fbuf, ibuf, out, False)
+    return _skc_nearest(x, fparams, protos, ibuf, fbuf, gbuf, flags, out, False)
 
 
 @njit(cache=CACHE, fastmath=FASTMATH)
-def _skc_encode_real(x, fparams, protos, iparams, fbuf, ibuf, out):  # pragma: no cover
+def _skc_encode_real(x, fparams, protos, ibuf, fbuf, gbuf, flags, out):  # pragma: no cover
     """:func:`_skc_encode` with ``out`` ordered by (distance, index) (real-valued SKC).
 
     A root of its own: binary coders compile no sort.
     """
-    status = _skc_nearest(x, fparams, protos, iparams, fbuf, ibuf, out, True)
+    status = _skc_nearest(x, fparams, protos, ibuf, fbuf, gbuf, flags, out, True)
     if status >= 0:
-        d, c = fparams.shape[1], iparams[1]
-        _stable_sort_pairs(fbuf[d : d + c], out, c, fbuf[d + c : d + 2 * c], ibuf[:c])
+        d, c = fparams.shape[1], ibuf[1]
+        tmp_ix = ibuf[_HEADER : _HEADER + c]
+        _stable_sort_pairs(fbuf[d : d + c], out, c, fbuf[d + c : d + 2 * c], tmp_ix)
     return status

@@ -43,10 +43,11 @@ def _skc_signature(precision: str) -> tuple:
     return (
         F64_ANY,
         array(types.float64, 2),
-        array(types.float32, 3, readonly=True),
+        array(types.float32, 1, readonly=True),
         array(types.int64, 1),
         array(scratch, 1),
-        array(types.int64, 1),
+        array(types.float32, 1),
+        array(types.uint8, 1),
         I64_ANY,
     )
 
@@ -287,10 +288,10 @@ class SelectiveKanervaCoder(_PrototypeCoder):
         d = self.low.size
         # Candidate buffers for all K prototypes: untouched pages of np.empty cost no memory.
         self._fbuf = np.empty(d + 2 * c + 2 * K, dtype=dtype)
-        n_flags = 8 * -(-max(self._n_sample, BLOCK) // 64)  # _collect's flag bytes, in int64
-        n_filter = -(-(d + K) // 2)  # float32 query and filter values, in int64
-        self._ibuf = np.empty(c + K + n_flags + n_filter, dtype=np.int64)
-        self._iparams = np.array([K, c, self._n_sample, self._rank], dtype=np.int64)
+        self._ibuf = np.empty(4 + c + K, dtype=np.int64)
+        self._ibuf[:4] = [K, c, self._n_sample, self._rank]
+        self._gbuf = np.empty(d + K, dtype=np.float32)
+        self._flags = np.empty(64 * -(-max(self._n_sample, BLOCK) // 64), dtype=np.uint8)
         self.fallbacks = 0
         self._encode = entry_point(self.kernels_for(self.real_valued)[0], _skc_signature(precision))
 
@@ -298,6 +299,10 @@ class SelectiveKanervaCoder(_PrototypeCoder):
     def kernels_for(cls, real_valued: bool) -> tuple[Any, ...]:
         """The kernels a binary (or real-valued) coder calls: a real-valued one also sorts."""
         return cls.kernels[1:] if real_valued else cls.kernels[:1]
+
+    def _set_prototypes(self, prototypes: np.ndarray) -> None:
+        super()._set_prototypes(prototypes)
+        self._flat = self._protos.reshape(-1)  # the kernels' view (no reshape to compile)
 
     def _sizes(self, K: int, c: int) -> None:
         """Threshold sample size and its rank (see the kernels)."""
@@ -311,7 +316,7 @@ class SelectiveKanervaCoder(_PrototypeCoder):
 
     def _run(self, x: np.ndarray, out: np.ndarray) -> None:
         status = self._encode(
-            x, self._fparams, self._protos, self._iparams, self._fbuf, self._ibuf, out
+            x, self._fparams, self._flat, self._ibuf, self._fbuf, self._gbuf, self._flags, out
         )
         if status < 0:
             raise_status(status, x, self.low.size)

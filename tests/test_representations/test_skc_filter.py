@@ -28,7 +28,7 @@ def _extreme_points(prototypes, n_random):
 def _filter_values(coder, u, dtype):
     q = np.empty(coder.n_dims, dtype=np.float32)
     g = np.empty(coder.n_features, dtype=np.float32)
-    _filter_all(coder._protos, q, _query(u.astype(dtype), q), coder.n_features, g)
+    _filter_all(coder._flat, q, _query(u.astype(dtype), q), coder.n_features, g)
     return g.astype(np.float64)
 
 
