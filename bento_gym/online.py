@@ -40,6 +40,7 @@ def _skc_td_step(
     fbuf,
     gbuf,
     flags,
+    words,
     out,
     rec,
     hist,
@@ -56,7 +57,7 @@ def _skc_td_step(
     learned); the prediction is NaN also when the learner refused the step (see
     ``agents._kernels._step_group``).
     """
-    status = encode(x, fparams, protos, ibuf, fbuf, gbuf, flags, out)
+    status = encode(x, fparams, protos, ibuf, fbuf, gbuf, flags, words, out)
     if status < 0:
         return np.nan, status
     return _step_group(rec, hist, st, it, layout, np.int64(0), out, val, c, gamma), status
@@ -125,8 +126,8 @@ class OnlineSKC:
         state = self.learner._state
         pred, status = self._step(
             self._encode, x, coder._fparams, coder._flat, coder._ibuf, coder._fbuf, coder._gbuf,
-            coder._flags, self._out, state.rec, state.hist, state.st, state.it, state.layout,
-            self._values, cumulant, gamma,
+            coder._flags, coder._words, self._out, state.rec, state.hist, state.st, state.it,
+            state.layout, self._values, cumulant, gamma,
         )  # fmt: skip
         if status < 0:
             raise_status(status, x, coder.n_dims)

@@ -37,7 +37,7 @@ Scratch layouts (allocated once by the coder):
 - ``ibuf`` int64: ``[K, c, S, r | tmp_index (c) | cand_index (K)]``.
 - ``fbuf`` float64 or float32: ``[u (d) | dist (c) | tmp (c) | work (K) | cand (K)]``.
 - ``gbuf`` float32: ``[q (d) | g (K)]``; ``flags`` uint8: ``max(S, B)`` bytes rounded up to
-  64, for the candidate search.
+  64, for the candidate search, and ``words`` its uint64 view.
 
 Separate typed buffers rather than views of one: each kind of ``ndarray.view`` costs numba a
 quarter of a second to compile, against a few tens of nanoseconds per extra argument. The
@@ -371,15 +371,15 @@ def _popcount(x):  # pragma: no cover - compiled
 
 
 @njit(cache=CACHE, fastmath=FASTMATH, **INTERNAL)
-def _collect(dist, n, first, thr, cand, cand_ix, m, flags):  # pragma: no cover - compiled
+def _collect(dist, n, first, thr, cand, cand_ix, m, flags, words):  # pragma: no cover
     """Append ``dist[i] <= thr`` (index ``first + i``) to the candidates from position m.
 
     A vectorised pass writes one byte per entry (1 for a hit) into ``flags`` (uint8, at least
-    ``n`` rounded up to 64); each 64 bytes are packed into one bit mask (a multiply per eight
-    bytes) and only the set bits are visited: a few percent of the entries qualify, and one
-    mask per 64 entries keeps the mispredicted loop exits few. Candidates stay in ascending
-    index order. Returns the new count, or -1 when the buffers might not hold all ``n`` (the
-    caller then falls back).
+    ``n`` rounded up to 64; ``words`` is its uint64 view); each 64 bytes are packed into one
+    bit mask (a multiply per eight bytes) and only the set bits are visited: a few percent of
+    the entries qualify, and one mask per 64 entries keeps the mispredicted loop exits few.
+    Candidates stay in ascending index order. Returns the new count, or -1 when the buffers
+    might not hold all ``n`` (the caller then falls back).
     """
     if m < 0 or m + n > cand.shape[0]:
         return -1
@@ -388,7 +388,6 @@ def _collect(dist, n, first, thr, cand, cand_ix, m, flags):  # pragma: no cover 
         flags[i] = dist[i] <= thr
     for i in range(n, n_masks * 64):
         flags[i] = 0
-    words = flags[: n_masks * 64].view(np.uint64)
     # Unsigned positions spare numba's negative-index wraparound code.
     pos = np.uint64(m)
     one = np.uint64(1)
@@ -571,7 +570,7 @@ def _round_up32(v):  # pragma: no cover - compiled
 
 
 @njit(cache=CACHE, **INTERNAL)
-def _collect_all(g, K, thr, cand, cand_ix, flags, n_block):  # pragma: no cover - compiled
+def _collect_all(g, K, thr, cand, cand_ix, flags, words, n_block):  # pragma: no cover
     """Collect every ``g_i <= thr`` of ``g[:K]`` (see ``_collect``), ``n_block`` at a time.
 
     Returns the count, or -1 when the buffers might not hold them all.
@@ -579,14 +578,14 @@ def _collect_all(g, K, thr, cand, cand_ix, flags, n_block):  # pragma: no cover 
     m = np.int64(0)
     for start in range(0, K, n_block):
         stop = min(start + n_block, K)
-        m = _collect(g[start:stop], stop - start, start, thr, cand, cand_ix, m, flags)
+        m = _collect(g[start:stop], stop - start, start, thr, cand, cand_ix, m, flags, words)
         if m < 0:
             return -1
     return m
 
 
 @njit(cache=CACHE, inline="always")
-def _filtered_candidates(g, K, c, thr, margin, cand, cand_ix, work, flags, n_block):
+def _filtered_candidates(g, K, c, thr, margin, cand, cand_ix, work, flags, words, n_block):
     # pragma: no cover - compiled
     """The prototypes that can be among the c nearest, from their filter values ``g``.
 
@@ -595,13 +594,13 @@ def _filtered_candidates(g, K, c, thr, margin, cand, cand_ix, work, flags, n_blo
     ``g`` when that limit exceeds ``thr``). Returns their count (>= c), or -1 when the
     buffers did not suffice or fewer than c qualified (the caller then falls back).
     """
-    m = _collect_all(g, K, thr, cand, cand_ix, flags, n_block)
+    m = _collect_all(g, K, thr, cand, cand_ix, flags, words, n_block)
     if m < c:  # also when the buffers did not suffice (-1)
         return -1
     gamma = _kth_smallest(cand, m, c, work)
     limit = _round_up32(np.float64(gamma) + 2.0 * margin)
     if limit > thr:  # rare: a prototype outside the first collection may still qualify
-        m = _collect_all(g, K, limit, cand, cand_ix, flags, n_block)
+        m = _collect_all(g, K, limit, cand, cand_ix, flags, words, n_block)
         if m < 0:
             return -1
     kept = np.uint64(0)
@@ -622,7 +621,7 @@ def _query(u, q):  # pragma: no cover - compiled
 
 
 @njit(cache=CACHE, inline="always", fastmath=FASTMATH)
-def _skc_nearest(x, fparams, protos, ibuf, fbuf, gbuf, flags, out, real):  # pragma: no cover
+def _skc_nearest(x, fparams, protos, ibuf, fbuf, gbuf, flags, words, out, real):  # pragma: no cover
     """The c nearest prototypes to ``x`` into ``out`` (index order), their distances in ``dist``.
 
     ``real`` (a constant) asks for every distance, even when no tie needs one. Returns 0, 1
@@ -642,7 +641,7 @@ def _skc_nearest(x, fparams, protos, ibuf, fbuf, gbuf, flags, out, real):  # pra
     margin = _filter_margin(d)
     m = np.int64(-1)
     for _ in range(2):
-        m = _filtered_candidates(g, K, c, thr, margin, cand, cand_ix, work, flags, BLOCK)
+        m = _filtered_candidates(g, K, c, thr, margin, cand, cand_ix, work, flags, words, BLOCK)
         if m >= c:
             break
         thr = np.float32(np.inf)  # rare: the sample's threshold admitted fewer than c
@@ -665,22 +664,22 @@ def _float_buffers(fbuf, d, K, c):  # pragma: no cover - compiled
 
 
 @njit(cache=CACHE, fastmath=FASTMATH)
-def _skc_encode(x, fparams, protos, ibuf, fbuf, gbuf, flags, out):  # pragma: no cover
+def _skc_encode(x, fparams, protos, ibuf, fbuf, gbuf, flags, words, out):  # pragma: no cover
     """Write the c nearest prototypes to ``x`` into ``out``, in index order (binary SKC).
 
     Returns 0, 1 when the threshold estimate failed (rare), -1 for a NaN in ``x``, -2 for a
     wrong length and -3 if the buffers were too small (a bug).
     """
-    return _skc_nearest(x, fparams, protos, ibuf, fbuf, gbuf, flags, out, False)
+    return _skc_nearest(x, fparams, protos, ibuf, fbuf, gbuf, flags, words, out, False)
 
 
 @njit(cache=CACHE, fastmath=FASTMATH)
-def _skc_encode_real(x, fparams, protos, ibuf, fbuf, gbuf, flags, out):  # pragma: no cover
+def _skc_encode_real(x, fparams, protos, ibuf, fbuf, gbuf, flags, words, out):  # pragma: no cover
     """:func:`_skc_encode` with ``out`` ordered by (distance, index) (real-valued SKC).
 
     A root of its own: binary coders compile no sort.
     """
-    status = _skc_nearest(x, fparams, protos, ibuf, fbuf, gbuf, flags, out, True)
+    status = _skc_nearest(x, fparams, protos, ibuf, fbuf, gbuf, flags, words, out, True)
     if status >= 0:
         d, c = fparams.shape[1], ibuf[1]
         tmp_ix = ibuf[_HEADER : _HEADER + c]

@@ -48,6 +48,7 @@ def _skc_signature(precision: str) -> tuple:
         array(scratch, 1),
         array(types.float32, 1),
         array(types.uint8, 1),
+        array(types.uint64, 1),
         I64_ANY,
     )
 
@@ -292,6 +293,7 @@ class SelectiveKanervaCoder(_PrototypeCoder):
         self._ibuf[:4] = [K, c, self._n_sample, self._rank]
         self._gbuf = np.empty(d + K, dtype=np.float32)
         self._flags = np.empty(64 * -(-max(self._n_sample, BLOCK) // 64), dtype=np.uint8)
+        self._words = self._flags.view(np.uint64)
         self.fallbacks = 0
         self._encode = entry_point(self.kernels_for(self.real_valued)[0], _skc_signature(precision))
 
@@ -316,8 +318,9 @@ class SelectiveKanervaCoder(_PrototypeCoder):
 
     def _run(self, x: np.ndarray, out: np.ndarray) -> None:
         status = self._encode(
-            x, self._fparams, self._flat, self._ibuf, self._fbuf, self._gbuf, self._flags, out
-        )
+            x, self._fparams, self._flat, self._ibuf, self._fbuf, self._gbuf, self._flags,
+            self._words, out,
+        )  # fmt: skip
         if status < 0:
             raise_status(status, x, self.low.size)
         self.fallbacks += status
