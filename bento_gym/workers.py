@@ -121,6 +121,14 @@ def run_pool(
     queue = list(range(len(tasks)))[::-1]
     deaths = [0] * len(tasks)
     workers: list[_Worker] = []
+
+    def give(worker: _Worker) -> None:
+        """Send an idle ``worker`` the first ready task, if any."""
+        if worker.task is None and queue:
+            worker.task = _next(queue, ready)
+            if worker.task is not None:
+                worker.conn.send((worker.task, tasks[worker.task]))
+
     try:
         while queue or any(w.task is not None for w in workers):
             for worker in [w for w in workers if w.task is None and not w.process.is_alive()]:
@@ -129,10 +137,7 @@ def run_pool(
             while queue and len(workers) < min(jobs, len(tasks)):
                 workers.append(_Worker(ctx, fn))
             for worker in workers:
-                if worker.task is None and queue:
-                    worker.task = _next(queue, ready)
-                    if worker.task is not None:
-                        worker.conn.send((worker.task, tasks[worker.task]))
+                give(worker)
             busy = {w.conn: w for w in workers if w.task is not None}
             busy |= {w.process.sentinel: w for w in workers if w.task is not None}
             if not busy:  # every queued task waits to be ready
@@ -156,6 +161,7 @@ def run_pool(
                         queue.append(index)
                     continue
                 worker.task = None
+                give(worker)  # before on_done: the worker runs while its result is handled
                 on_done(index, result)
         for worker in workers:
             with contextlib.suppress(OSError):
