@@ -1,9 +1,11 @@
 """Compiled kernels of sparse true online TD(lambda) over groups of lazily scaled dutch traces.
 
-Private: only :mod:`agents._state` calls these, after validating shapes and dtypes. A
-*group* is one dutch trace and its ``G`` weight columns (the GVFs that share gamma, lambda
-and alpha). Every kernel steps all groups of a learner in one call; a
-:class:`agents.SharedTraceTD` is one group, a :class:`agents.Horde` several. The state lives
+Private: only :mod:`agents` (and :mod:`bento_gym.online`'s fused step) calls these, after
+validating shapes and dtypes. A *group* is one dutch trace and its ``G`` weight columns (the
+GVFs that share gamma, lambda and alpha). Every kernel but :func:`_step_group` (one group:
+the online learner's step, and the building block of the others) steps all groups of a
+learner in one call; a :class:`agents.SharedTraceTD` is one group, a :class:`agents.Horde`
+several. The state lives
 in a few arrays, so that a call from Python stays cheap:
 
 - ``rec`` (n, W) float64, one row per feature; group ``g`` owns the columns
