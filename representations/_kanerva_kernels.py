@@ -54,7 +54,7 @@ from numba.cpython.unsafe.numbers import trailing_zeros
 from ._scaling import _clip_scaled
 from .config import BLOCK, CACHE, FASTMATH, FILTER_FASTMATH, INTERNAL
 
-__all__ = ["_kanerva_batch", "_kanerva_encode", "_skc_encode", "_skc_encode_real"]
+__all__ = ["HEADER", "_kanerva_batch", "_kanerva_encode", "_skc_encode", "_skc_encode_real"]
 
 _INSERTION_RUN = 16
 _BISECTIONS = 10
@@ -436,7 +436,7 @@ _U32 = 2.0**-24
 
 _BLOCK = np.uint64(BLOCK)
 
-_HEADER = 4
+HEADER = 4
 """``ibuf`` starts with ``[K, c, S, r]`` (see the module docstring)."""
 
 
@@ -626,12 +626,12 @@ def _skc_nearest(x, fparams, protos, ibuf, fbuf, gbuf, flags, words, out, real):
 
     ``real`` (a constant) asks for every distance, even when no tie needs one. Returns 0, 1
     when the threshold sample admitted too few candidates (every prototype then is one), -1
-    for a NaN in ``x`` and -2 for a wrong length.
+    for a NaN in ``x``, -2 for a wrong length and -3 if the buffers were too small (a bug).
     """
     K, c, n_sample, rank = ibuf[0], ibuf[1], ibuf[2], ibuf[3]
     d = fparams.shape[1]
-    u, dist, work, cand = _float_buffers(fbuf, d, K, c)
-    cand_ix = ibuf[_HEADER + c : _HEADER + c + K]
+    u, dist, _, work, cand = _float_buffers(fbuf, d, K, c)
+    cand_ix = _int_buffers(ibuf, K, c)[1]
     q, g = gbuf[:d], gbuf[d : d + K]
     status = _scale_unit(x, fparams, u)
     if status < 0:
@@ -660,7 +660,14 @@ def _skc_nearest(x, fparams, protos, ibuf, fbuf, gbuf, flags, words, out, real):
 @njit(cache=CACHE, inline="always")
 def _float_buffers(fbuf, d, K, c):  # pragma: no cover - compiled
     """``u`` (d), ``dist`` and ``tmp`` (c each), ``work`` and ``cand`` (K each) of ``fbuf``."""
-    return fbuf[:d], fbuf[d : d + c], fbuf[d + 2 * c : d + 2 * c + K], fbuf[d + 2 * c + K :]
+    o = d + 2 * c
+    return fbuf[:d], fbuf[d : d + c], fbuf[d + c : o], fbuf[o : o + K], fbuf[o + K :]
+
+
+@njit(cache=CACHE, inline="always")
+def _int_buffers(ibuf, K, c):  # pragma: no cover - compiled
+    """``tmp_ix`` (c) and ``cand_ix`` (K) of ``ibuf``, after its header ``[K, c, S, r]``."""
+    return ibuf[HEADER : HEADER + c], ibuf[HEADER + c : HEADER + c + K]
 
 
 @njit(cache=CACHE, fastmath=FASTMATH)
@@ -681,7 +688,7 @@ def _skc_encode_real(x, fparams, protos, ibuf, fbuf, gbuf, flags, words, out):  
     """
     status = _skc_nearest(x, fparams, protos, ibuf, fbuf, gbuf, flags, words, out, True)
     if status >= 0:
-        d, c = fparams.shape[1], ibuf[1]
-        tmp_ix = ibuf[_HEADER : _HEADER + c]
-        _stable_sort_pairs(fbuf[d : d + c], out, c, fbuf[d + c : d + 2 * c], tmp_ix)
+        K, c = ibuf[0], ibuf[1]
+        _, dist, tmp, _, _ = _float_buffers(fbuf, fparams.shape[1], K, c)
+        _stable_sort_pairs(dist, out, c, tmp, _int_buffers(ibuf, K, c)[0])
     return status

@@ -20,7 +20,13 @@ import numpy as np
 from numba import types
 
 from ._entry import F64_ANY, I64_ANY, array, entry_point
-from ._kanerva_kernels import _kanerva_batch, _kanerva_encode, _skc_encode, _skc_encode_real
+from ._kanerva_kernels import (
+    HEADER,
+    _kanerva_batch,
+    _kanerva_encode,
+    _skc_encode,
+    _skc_encode_real,
+)
 from ._validation import (
     as_batch,
     as_observation,
@@ -236,8 +242,8 @@ class SelectiveKanervaCoder(_PrototypeCoder):
     the first prototypes, and ``fallbacks`` counts the encodings (rare) where that estimate
     failed and every prototype became a candidate. Memory: 8 d K + 4 K bytes of prototypes
     (two layouts and their norms), 4 K bytes of filter values, and candidate buffers sized
-    for all K prototypes (12 or 16 bytes each) but touched only as far as the candidates
-    reach: a few times c, all K only when the estimate failed.
+    for all K prototypes (16 bytes each in float32 precision, 24 in float64) but touched
+    only as far as the candidates reach: a few times c, all K only when the estimate failed.
     """
 
     kernels: ClassVar[tuple[Any, ...]] = (_skc_encode, _skc_encode_real)
@@ -289,8 +295,8 @@ class SelectiveKanervaCoder(_PrototypeCoder):
         d = self.low.size
         # Candidate buffers for all K prototypes: untouched pages of np.empty cost no memory.
         self._fbuf = np.empty(d + 2 * c + 2 * K, dtype=dtype)
-        self._ibuf = np.empty(4 + c + K, dtype=np.int64)
-        self._ibuf[:4] = [K, c, self._n_sample, self._rank]
+        self._ibuf = np.empty(HEADER + c + K, dtype=np.int64)
+        self._ibuf[:HEADER] = [K, c, self._n_sample, self._rank]
         self._gbuf = np.empty(d + K, dtype=np.float32)
         self._flags = np.empty(64 * -(-max(self._n_sample, BLOCK) // 64), dtype=np.uint8)
         self._words = self._flags.view(np.uint64)
