@@ -5,8 +5,7 @@ validating shapes and dtypes. A *group* is one dutch trace and its ``G`` weight 
 GVFs that share gamma, lambda and alpha). Every kernel but :func:`_step_group` (one group:
 the online learner's step, and the building block of the others) steps all groups of a
 learner in one call; a :class:`agents.SharedTraceTD` is one group, a :class:`agents.Horde`
-several. The state lives
-in a few arrays, so that a call from Python stays cheap:
+several. The state lives in a few arrays, so that a call from Python stays cheap:
 
 - ``rec`` (n, W) float64, one row per feature; group ``g`` owns the columns
   ``layout[g, REC_BASE] + [TRACE, EPOCH_OF, THETA .. THETA + G - 1]``: its ``e_tilde``, the
@@ -134,13 +133,17 @@ def _check_features(idx, val, n):
 
 @numba.njit(**_JIT, **INTERNAL)
 def _no_room(hist, it, m):
-    """Whether some group lacks history room for two more epochs or ``it`` for ``m`` features."""
-    if m > it.shape[2]:
-        return True
+    """Whether some group lacks room (see :func:`_lacks_room`)."""
     for grp in range(it.shape[0]):
-        if it[grp, COUNTERS, EPOCH] + 2 > hist.shape[0]:
+        if _lacks_room(hist, it, grp, m):
             return True
     return False
+
+
+@numba.njit(inline="always", **_JIT)
+def _lacks_room(hist, it, grp, m):
+    """Whether group ``grp`` lacks history room for two more epochs or ``it`` for ``m`` features."""
+    return m > it.shape[2] or it[grp, COUNTERS, EPOCH] + 2 > hist.shape[0]
 
 
 @numba.njit(**_JIT, **INTERNAL)
@@ -389,14 +392,14 @@ def _step_group(rec, hist, st, it, layout, grp, idx, val, c, gamma):
     ``it[grp, COUNTERS, ERROR]`` (changing nothing). :func:`_run_all` and
     :func:`_step_all` step each group through it, after checking everything themselves: one
     compiled tree serves the online step and the stream (compiled apart, the two trees cost
-    a cold cache about a second more).
+    a cold cache about 4% more of the learner's compiling).
     """
     counters = it[grp, COUNTERS]
     code = OK
     if counters[STARTED] == 0:
         code = NOT_STARTED
-    elif idx.shape[0] > it.shape[2] or counters[EPOCH] + 2 > hist.shape[0]:
-        # this group's room only: another group may already have stepped (see _no_room)
+    elif _lacks_room(hist, it, grp, idx.shape[0]):
+        # this group's room only: in _run_all and _step_all another may already have stepped
         code = NEED_ROOM
     else:
         code = _check_features(idx, val, rec.shape[0])
