@@ -16,10 +16,10 @@ from collections.abc import Callable
 
 import numba
 import numpy as np
-from numba import njit, types
+from numba import njit
 
 from agents import TrueOnlineTD
-from agents._kernels import STATE_TYPES, _step_group
+from agents._kernels import STEP_TYPES, _step_group
 from agents._state import EMPTY
 from agents._validation import check_real, check_unit
 from bento_gym.jit import CACHE
@@ -64,12 +64,13 @@ def _skc_td_step(
 
 
 @functools.cache
-def _entry(precision: str, real_valued: bool) -> Callable:
-    """``_skc_td_step`` compiled (or loaded from cache) for a coder of this kind."""
-    f64 = types.float64
+def _entry(precision: str, real_valued: bool) -> tuple[Callable, Callable]:
+    """A coder kind's encode kernel and ``_skc_td_step`` compiled (or loaded) for it."""
     (encode,) = SelectiveKanervaCoder.kernels_for(real_valued)
-    learner = (*STATE_TYPES, types.Array(types.int64, 2, "C"), types.Array(f64, 1, "A"), f64, f64)
-    return _skc_td_step.compile((numba.typeof(encode), *_skc_signature(precision), *learner))
+    # _step_group's types without grp and idx (the step passes 0 and the coder's output)
+    learner = (*STEP_TYPES[:5], *STEP_TYPES[7:])
+    compiled = _skc_td_step.compile((numba.typeof(encode), *_skc_signature(precision), *learner))
+    return encode, compiled
 
 
 class OnlineSKC:
@@ -94,8 +95,7 @@ class OnlineSKC:
         self.learner = learner
         self._out = coder.out_buffer()
         self._values = coder.values if coder.real_valued else EMPTY
-        (self._encode,) = coder.kernels_for(coder.real_valued)
-        self._step = _entry(coder.precision, coder.real_valued)
+        self._encode, self._step = _entry(coder.precision, coder.real_valued)
 
     @property
     def indices(self) -> np.ndarray:
