@@ -264,83 +264,6 @@ def _start(rec, hist, st, it, base, hbase, n_col, idx, val):
     _set_current(st, it, idx, val)
 
 
-@numba.njit(inline="always", **_JIT)
-def _advance(rec, hist, st, it, base, hbase, n_col, idx, val, gamma):
-    """One transition of a group into the state ``idx`` (cumulants in ``st[CUMULANT]``).
-
-    O(active * G); the predictions are left in ``st[OUT]``. Inlined into its one caller,
-    :func:`_step_group`.
-    """
-    n_cur = it[COUNTERS, N_CUR]
-    cidx = _any(it[CUR_IDX, :n_cur])
-    cval = st[CUR_VALUES, :0] if it[COUNTERS, BINARY] == 1 else st[CUR_VALUES, :n_cur]
-    flush = st[SCALARS, FLUSH]
-    alpha = st[SCALARS, ALPHA]
-    if st[SCALARS, PER_ACTIVE] != 0.0 and n_cur > 0:
-        alpha /= n_cur
-    gl = st[SCALARS, GAMMA_CUR] * st[SCALARS, LAM]
-    # Touch the next state's records first: independent loads overlap their cache misses.
-    touched = 0.0
-    for j in range(idx.shape[0]):
-        touched += rec[idx[j], base + EPOCH_OF]
-    ex = 0.0
-    for j in range(n_cur):
-        ex += rec[cidx[j], base + TRACE] * _val(cval, j)
-    ex *= st[SCALARS, SCALE]
-    # e <- gamma lam e, lazily; a new epoch before the stored values lose precision
-    st[SCALARS, SCALE] *= gl
-    if st[SCALARS, SCALE] < st[SCALARS, RENORM]:
-        _new_epoch(hist, st, it, hbase, n_col)
-        _catch_up(rec, hist, cidx, it[COUNTERS, EPOCH], base, hbase, n_col, flush)
-    s = st[SCALARS, SCALE]
-    _catch_up(rec, hist, idx, it[COUNTERS, EPOCH], base, hbase, n_col, flush)
-    acc = st[ACC, :n_col]
-    v_next = st[PRED_NEXT, :n_col]
-    _dot(rec, base, acc, idx, val, v_next)
-    # theta <- theta + (delta + v - v_old) e - alpha (v - v_old) x, with e the updated trace;
-    # per column: the A increment (kept in PRED meanwhile) and xc (in OUT) for the x part
-    c = st[CUMULANT, :n_col]
-    xc = st[OUT, :n_col]
-    for g in range(n_col):
-        st[PRED_OLD, g], v_old = v_next[g], st[PRED_OLD, g]
-        if it[COUNTERS, DIVERGED_AT + g] >= 0:
-            xc[g] = 0.0
-            continue
-        v = st[PRED, g]
-        delta = c[g] + gamma * v_next[g] - v
-        xc[g] = alpha * (v - v_old)
-        st[MAX_ABS_C, g] = max(st[MAX_ABS_C, g], abs(c[g]))
-        # the increment of A is applied after e_tilde changes
-        st[PRED, g] = (delta + v - v_old) * s
-    # e <- e + alpha (1 - gamma lam e.x) x, keeping theta unchanged (theta_tilde -= d A),
-    # fused with the x part of the theta update
-    a = alpha * (1.0 - gl * ex) / s
-    if n_col == 1:  # one column: its two coefficients kept in registers
-        coef = a * acc[0] + xc[0]
-        for j in range(n_cur):
-            i = cidx[j]
-            x = _val(cval, j)
-            rec[i, base + TRACE] += a * x
-            rec[i, base + THETA] -= coef * x
-    else:
-        for j in range(n_cur):
-            i = cidx[j]
-            x = _val(cval, j)
-            rec[i, base + TRACE] += a * x
-            theta = rec[i, base + THETA : base + THETA + n_col]
-            for g in range(n_col):
-                theta[g] -= (a * acc[g] + xc[g]) * x
-    for g in range(n_col):
-        if it[COUNTERS, DIVERGED_AT + g] < 0:
-            acc[g] += st[PRED, g]
-    st[SCALARS, GAMMA_CUR] = gamma
-    it[COUNTERS, TIME] += 1
-    if touched < 0.0:  # never: epochs are >= 0; keeps the touching loop from being removed
-        return
-    _predict(rec, st, it, base, idx, val, n_col)
-    _set_current(st, it, idx, val)
-
-
 @numba.njit(**_JIT, **INTERNAL)
 def _scatter(st, layout, cols, out):
     """Every group's ``st[g, OUT]`` into ``out`` in the caller's order."""
@@ -392,7 +315,9 @@ def _step_group(rec, hist, st, it, layout, grp, idx, val, c, gamma):
     ``it[grp, COUNTERS, ERROR]`` (changing nothing). :func:`_run_all` and
     :func:`_step_all` step each group through it, after checking everything themselves: one
     compiled tree serves the online step and the stream (compiled apart, the two trees cost
-    a cold cache about 4% more of the learner's compiling).
+    a cold cache about 4% more of the learner's compiling). The transition is written out
+    here rather than in an inlined function: numba copies an inlined function's IR twice per
+    call site, block by block with its whole scope (about 6% of the learner's compiling).
     """
     counters = it[grp, COUNTERS]
     code = OK
@@ -410,11 +335,82 @@ def _step_group(rec, hist, st, it, layout, grp, idx, val, c, gamma):
     counters[ERROR] = code
     if code != OK:
         return np.nan
-    lay = layout[grp]
+    # the transition, O(active * G); the predictions are left in st[OUT]
     st[grp, CUMULANT, 0] = c
-    _advance(rec, hist, st[grp], it[grp], lay[REC_BASE], lay[HIST_BASE], lay[N_COLS],
-             idx, val, gamma)  # fmt: skip
-    return st[grp, OUT, 0]
+    lay = layout[grp]
+    base, hbase, n_col = lay[REC_BASE], lay[HIST_BASE], lay[N_COLS]
+    gst, git = st[grp], it[grp]  # the group's rows
+    n_cur = git[COUNTERS, N_CUR]
+    cidx = _any(git[CUR_IDX, :n_cur])
+    cval = gst[CUR_VALUES, :0] if git[COUNTERS, BINARY] == 1 else gst[CUR_VALUES, :n_cur]
+    flush = gst[SCALARS, FLUSH]
+    alpha = gst[SCALARS, ALPHA]
+    if gst[SCALARS, PER_ACTIVE] != 0.0 and n_cur > 0:
+        alpha /= n_cur
+    gl = gst[SCALARS, GAMMA_CUR] * gst[SCALARS, LAM]
+    # Touch the next state's records first: independent loads overlap their cache misses.
+    touched = 0.0
+    for j in range(idx.shape[0]):
+        touched += rec[idx[j], base + EPOCH_OF]
+    ex = 0.0
+    for j in range(n_cur):
+        ex += rec[cidx[j], base + TRACE] * _val(cval, j)
+    ex *= gst[SCALARS, SCALE]
+    # e <- gamma lam e, lazily; a new epoch before the stored values lose precision
+    gst[SCALARS, SCALE] *= gl
+    if gst[SCALARS, SCALE] < gst[SCALARS, RENORM]:
+        _new_epoch(hist, gst, git, hbase, n_col)
+        _catch_up(rec, hist, cidx, git[COUNTERS, EPOCH], base, hbase, n_col, flush)
+    s = gst[SCALARS, SCALE]
+    _catch_up(rec, hist, idx, git[COUNTERS, EPOCH], base, hbase, n_col, flush)
+    acc = gst[ACC, :n_col]
+    v_next = gst[PRED_NEXT, :n_col]
+    _dot(rec, base, acc, idx, val, v_next)
+    # theta <- theta + (delta + v - v_old) e - alpha (v - v_old) x, with e the updated trace;
+    # per column: the A increment (kept in PRED meanwhile) and xc (in OUT) for the x part
+    cums = gst[CUMULANT, :n_col]
+    xc = gst[OUT, :n_col]
+    for g in range(n_col):
+        gst[PRED_OLD, g], v_old = v_next[g], gst[PRED_OLD, g]
+        if git[COUNTERS, DIVERGED_AT + g] >= 0:
+            xc[g] = 0.0
+            continue
+        v = gst[PRED, g]
+        delta = cums[g] + gamma * v_next[g] - v
+        xc[g] = alpha * (v - v_old)
+        abs_c = abs(cums[g])
+        if abs_c > gst[MAX_ABS_C, g]:  # max() would compile an overload of its own
+            gst[MAX_ABS_C, g] = abs_c
+        # the increment of A is applied after e_tilde changes
+        gst[PRED, g] = (delta + v - v_old) * s
+    # e <- e + alpha (1 - gamma lam e.x) x, keeping theta unchanged (theta_tilde -= d A),
+    # fused with the x part of the theta update
+    a = alpha * (1.0 - gl * ex) / s
+    if n_col == 1:  # one column: its two coefficients kept in registers
+        coef = a * acc[0] + xc[0]
+        for j in range(n_cur):
+            i = cidx[j]
+            x = _val(cval, j)
+            rec[i, base + TRACE] += a * x
+            rec[i, base + THETA] -= coef * x
+    else:
+        for j in range(n_cur):
+            i = cidx[j]
+            x = _val(cval, j)
+            rec[i, base + TRACE] += a * x
+            theta = rec[i, base + THETA : base + THETA + n_col]
+            for g in range(n_col):
+                theta[g] -= (a * acc[g] + xc[g]) * x
+    for g in range(n_col):
+        if git[COUNTERS, DIVERGED_AT + g] < 0:
+            acc[g] += gst[PRED, g]
+    gst[SCALARS, GAMMA_CUR] = gamma
+    git[COUNTERS, TIME] += 1
+    if touched < 0.0:  # never: epochs are >= 0; keeps the touching loop from being removed
+        return np.nan
+    _predict(rec, gst, git, base, idx, val, n_col)
+    _set_current(gst, git, idx, val)
+    return gst[OUT, 0]
 
 
 @numba.njit(**_JIT)
