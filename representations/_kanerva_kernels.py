@@ -34,7 +34,7 @@ Scratch layouts (allocated once by the coder):
   the squared norms, then the block's prototypes one after the other (for gathering
   candidates). Kanerva coding takes it so; selective Kanerva coding takes its flat view.
 - ``fparams`` float64 (2, d): rows ``low`` and ``1 / (high - low)``.
-- ``ibuf`` int64: ``[K, c, S, r | tmp_index (c) | cand_index (K)]``.
+- ``ibuf`` int64: ``[K, c, S, r, real | tmp_index (c) | cand_index (K)]``.
 - ``fbuf`` float64 or float32: ``[u (d) | dist (c) | tmp (c) | work (K) | cand (K)]``.
 - ``gbuf`` float32: ``[q (d) | g (K)]``; ``flags`` uint8: ``max(S, B)`` bytes rounded up to
   64, for the candidate search, and ``words`` its uint64 view.
@@ -436,8 +436,10 @@ _U32 = 2.0**-24
 
 _BLOCK = np.uint64(BLOCK)
 
-HEADER = 4
-"""``ibuf`` starts with ``[K, c, S, r]`` (see the module docstring)."""
+HEADER = 5
+"""``ibuf`` starts with ``[K, c, S, r, real]`` (see the module docstring)."""
+REAL = 4
+"""``ibuf[REAL]``: 1 for a real-valued coder, whose encoding always computes distances."""
 
 
 @njit(cache=CACHE, inline="always")
@@ -620,15 +622,29 @@ def _query(u, q):  # pragma: no cover - compiled
     return np.float32(shift)
 
 
-@njit(cache=CACHE, inline="always", fastmath=FASTMATH)
-def _skc_nearest(x, fparams, protos, ibuf, fbuf, gbuf, flags, words, out, real):  # pragma: no cover
-    """The c nearest prototypes to ``x`` into ``out`` (index order), their distances in ``dist``.
+@njit(cache=CACHE, inline="always")
+def _float_buffers(fbuf, d, K, c):  # pragma: no cover - compiled
+    """``u`` (d), ``dist`` and ``tmp`` (c each), ``work`` and ``cand`` (K each) of ``fbuf``."""
+    o = d + 2 * c
+    return fbuf[:d], fbuf[d : d + c], fbuf[d + c : o], fbuf[o : o + K], fbuf[o + K :]
 
-    ``real`` (a constant) asks for every distance, even when no tie needs one. Returns 0, 1
-    when the threshold sample admitted too few candidates (every prototype then is one), -1
-    for a NaN in ``x``, -2 for a wrong length and -3 if the buffers were too small (a bug).
+
+@njit(cache=CACHE, inline="always")
+def _int_buffers(ibuf, K, c):  # pragma: no cover - compiled
+    """``tmp_ix`` (c) and ``cand_ix`` (K) of ``ibuf``, after its header (``HEADER`` entries)."""
+    return ibuf[HEADER : HEADER + c], ibuf[HEADER + c : HEADER + c + K]
+
+
+@njit(cache=CACHE, fastmath=FASTMATH)
+def _skc_encode(x, fparams, protos, ibuf, fbuf, gbuf, flags, words, out):  # pragma: no cover
+    """Write the c nearest prototypes to ``x`` into ``out``, in index order (binary SKC).
+
+    Their distances go to ``dist`` when there is a tie at the c-th, or always for a
+    real-valued coder (``ibuf[REAL] == 1``). Returns 0, 1 when the threshold sample admitted
+    too few candidates (every prototype then is one), -1 for a NaN in ``x``, -2 for a wrong
+    length and -3 if the buffers were too small (a bug).
     """
-    K, c, n_sample, rank = ibuf[0], ibuf[1], ibuf[2], ibuf[3]
+    K, c, n_sample, rank, real = ibuf[0], ibuf[1], ibuf[2], ibuf[3], ibuf[REAL]
     d = fparams.shape[1]
     u, dist, _, work, cand = _float_buffers(fbuf, d, K, c)
     cand_ix = _int_buffers(ibuf, K, c)[1]
@@ -648,7 +664,7 @@ def _skc_nearest(x, fparams, protos, ibuf, fbuf, gbuf, flags, words, out, real):
         status = 1
     if m < c:  # never: with no threshold every prototype is a candidate
         return -3
-    if m == c and not real:  # the c nearest, no tie at the c-th: no distance needed
+    if m == c and real == 0:  # the c nearest, no tie at the c-th: no distance needed
         for i in range(c):
             out[i] = cand_ix[i]
         return status
@@ -657,36 +673,13 @@ def _skc_nearest(x, fparams, protos, ibuf, fbuf, gbuf, flags, words, out, real):
     return status
 
 
-@njit(cache=CACHE, inline="always")
-def _float_buffers(fbuf, d, K, c):  # pragma: no cover - compiled
-    """``u`` (d), ``dist`` and ``tmp`` (c each), ``work`` and ``cand`` (K each) of ``fbuf``."""
-    o = d + 2 * c
-    return fbuf[:d], fbuf[d : d + c], fbuf[d + c : o], fbuf[o : o + K], fbuf[o + K :]
-
-
-@njit(cache=CACHE, inline="always")
-def _int_buffers(ibuf, K, c):  # pragma: no cover - compiled
-    """``tmp_ix`` (c) and ``cand_ix`` (K) of ``ibuf``, after its header ``[K, c, S, r]``."""
-    return ibuf[HEADER : HEADER + c], ibuf[HEADER + c : HEADER + c + K]
-
-
-@njit(cache=CACHE, fastmath=FASTMATH)
-def _skc_encode(x, fparams, protos, ibuf, fbuf, gbuf, flags, words, out):  # pragma: no cover
-    """Write the c nearest prototypes to ``x`` into ``out``, in index order (binary SKC).
-
-    Returns 0, 1 when the threshold estimate failed (rare), -1 for a NaN in ``x``, -2 for a
-    wrong length and -3 if the buffers were too small (a bug).
-    """
-    return _skc_nearest(x, fparams, protos, ibuf, fbuf, gbuf, flags, words, out, False)
-
-
 @njit(cache=CACHE, fastmath=FASTMATH)
 def _skc_encode_real(x, fparams, protos, ibuf, fbuf, gbuf, flags, words, out):  # pragma: no cover
     """:func:`_skc_encode` with ``out`` ordered by (distance, index) (real-valued SKC).
 
     A root of its own: binary coders compile no sort.
     """
-    status = _skc_nearest(x, fparams, protos, ibuf, fbuf, gbuf, flags, words, out, True)
+    status = _skc_encode(x, fparams, protos, ibuf, fbuf, gbuf, flags, words, out)
     if status >= 0:
         K, c = ibuf[0], ibuf[1]
         _, dist, tmp, _, _ = _float_buffers(fbuf, fparams.shape[1], K, c)

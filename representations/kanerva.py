@@ -296,7 +296,7 @@ class SelectiveKanervaCoder(_PrototypeCoder):
         # Candidate buffers for all K prototypes: untouched pages of np.empty cost no memory.
         self._fbuf = np.empty(d + 2 * c + 2 * K, dtype=dtype)
         self._ibuf = np.empty(HEADER + c + K, dtype=np.int64)
-        self._ibuf[:HEADER] = [K, c, self._n_sample, self._rank]
+        self._ibuf[:HEADER] = [K, c, self._n_sample, self._rank, int(self.real_valued)]
         self._gbuf = np.empty(d + K, dtype=np.float32)
         self._flags = np.empty(64 * -(-max(self._n_sample, BLOCK) // 64), dtype=np.uint8)
         self._words = self._flags.view(np.uint64)
