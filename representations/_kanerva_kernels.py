@@ -158,7 +158,7 @@ def _sift_down(a, lo, root, n):  # pragma: no cover - compiled
         root = child
 
 
-@njit(cache=CACHE, **INTERNAL)
+@njit(cache=CACHE, inline="always")
 def _quickselect(a, n, k):  # pragma: no cover - compiled
     """Return the k-th smallest (0-based) of ``a[:n]``, reordering ``a[:n]`` in place.
 
@@ -311,7 +311,7 @@ def _kanerva_batch(X, fparams, protos, r2, fbuf, row):  # pragma: no cover - com
     return flat[:total].copy(), offsets
 
 
-@njit(cache=CACHE, fastmath=FASTMATH, **INTERNAL)
+@njit(cache=CACHE, fastmath=FASTMATH, inline="always")
 def _count_le(a, n, t):  # pragma: no cover - compiled
     count = 0
     for i in range(n):
@@ -370,7 +370,7 @@ def _popcount(x):  # pragma: no cover - compiled
     return np.int64((x * np.uint64(0x0101010101010101)) >> np.uint64(56))
 
 
-@njit(cache=CACHE, fastmath=FASTMATH, **INTERNAL)
+@njit(cache=CACHE, fastmath=FASTMATH, inline="always")
 def _collect(dist, n, first, thr, cand, cand_ix, m, flags, words):  # pragma: no cover
     """Append ``dist[i] <= thr`` (index ``first + i``) to the candidates from position m.
 
@@ -407,7 +407,7 @@ def _collect(dist, n, first, thr, cand, cand_ix, m, flags, words):  # pragma: no
     return np.int64(pos)
 
 
-@njit(cache=CACHE, fastmath=FASTMATH, **INTERNAL)
+@njit(cache=CACHE, fastmath=FASTMATH, inline="always")
 def _emit(dist, index, m, c, kth, out_idx, out_d):  # pragma: no cover - compiled
     """Copy the c entries with (dist, index) <= (kth, largest tied index) into the outputs.
 
