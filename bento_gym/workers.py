@@ -15,13 +15,14 @@ from __future__ import annotations
 
 import contextlib
 import ctypes
+import gc
 import multiprocessing as mp
 import os
 import signal
 import sys
 import threading
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from multiprocessing.connection import Connection, wait
 from typing import Any
 
@@ -67,11 +68,28 @@ def _serve(conn: Connection, parent: int, fn: Callable[..., Any]) -> None:
         conn.send((index, fn(*args)))
 
 
+@contextlib.contextmanager
+def _frozen_heap() -> Iterator[None]:
+    """Keep the objects alive now out of a forked child's garbage collections.
+
+    A child's collections would otherwise traverse every object it inherited (numba's
+    registries, pandas, MuJoCo: about 270,000) and write their GC headers, copying the pages:
+    a compiling child spends about half as long collecting (0.1 s against 0.26 s) and
+    shares more memory. This process collects them again afterwards (``gc.unfreeze``).
+    """
+    gc.freeze()
+    try:
+        yield
+    finally:
+        gc.unfreeze()
+
+
 class _Worker:
     def __init__(self, ctx: Any, fn: Callable[..., Any]) -> None:
         self.conn, child = ctx.Pipe()
         self.process = ctx.Process(target=_serve, args=(child, os.getpid(), fn), daemon=True)
-        self.process.start()
+        with _frozen_heap():
+            self.process.start()
         child.close()
         self.task: int | None = None
 
