@@ -61,7 +61,10 @@ _BISECTIONS = 10
 _BISECTIONS_EXACT = 16
 # Kernels called from one place only are inlined into it (``inline="always"``): one compiled
 # function fewer in the chain, each of which re-optimizes everything under it on a cold cache.
-# Inlined code takes the caller's fast-math flags; here both sides compile without them.
+# A large one is written into its caller instead: numba copies an inlined function's IR twice
+# per call site, block by block with its whole scope. Inlined code takes the caller's
+# fast-math flags; here both sides compile without them (``_filter_rows``, with its own,
+# stays apart).
 # Constants passed to a kernel go through ``np.int64``: numba types a bare literal as
 # ``Literal[int]`` and compiles the callee once more for it (seconds on a cold cache).
 
