@@ -67,7 +67,13 @@ from bento_gym.experiment.identity import (
 )
 from bento_gym.experiment.sources import file_records, resolve_streams
 from bento_gym.experiment.tasks import run_task
-from bento_gym.experiment.warmup import COMPILING_MESSAGE, cold_units, compile_unit, units_of
+from bento_gym.experiment.warmup import (
+    COMPILING_MESSAGE,
+    cold_units,
+    collector_paused,
+    compile_unit,
+    units_of,
+)
 from bento_gym.files import atomic_path, clean_stale_temps, exclusive_dir, write_parquet_atomic
 from bento_gym.jit import load_registries
 from bento_gym.provenance import experiment_provenance, utc_now
@@ -437,7 +443,8 @@ def _sweep(
     compiling = {unit: i if in_background else None for i, unit in enumerate(cold)}
     background = Background(compile_unit, list(cold.items()) if in_background else [])
     with background:
-        streams = _build_streams(config, Path(streams_dir or out / "streams"), jobs, records)
+        with collector_paused() if cold else contextlib.nullcontext():
+            streams = _build_streams(config, Path(streams_dir or out / "streams"), jobs, records)
         _check_streams(config, streams)
         hashes = {key: _stream_hash(path) for key, path in streams.items()}
 

@@ -33,6 +33,7 @@ __all__ = [
     "COMPILING_MESSAGE",
     "Unit",
     "cold_units",
+    "collector_paused",
     "compile_unit",
     "is_cached",
     "needed_units",
@@ -110,12 +111,13 @@ def synthetic_stream(spec: RunSpec, seed: int = 0) -> pd.DataFrame:
 
 
 @contextlib.contextmanager
-def _collector_paused() -> Iterator[None]:
+def collector_paused() -> Iterator[None]:
     """Pause the garbage collector while numba compiles; it collects once afterwards.
 
     Compiling a unit makes a few hundred collections' worth of short-lived objects; paused,
     a unit compiles about 5% faster (0.2 s of the learner's 3.4 s) for some 20 MB more at
-    its peak.
+    its peak. A sweep on a cold cache also builds its streams so (the first simulated step
+    compiles the simulator's kernels).
     """
     enabled = gc.isenabled()
     gc.disable()
@@ -153,7 +155,7 @@ def compile_unit(unit: Unit, spec: RunSpec) -> bool:
         has, say) returns False: it compiles later, in a real run, which reports its own errors.
     """
     try:
-        with _collector_paused():
+        with collector_paused():
             _compile(unit, spec)
     except Exception:  # only a warm-up: the real run reports what is wrong
         return False
@@ -177,6 +179,6 @@ def warmup(configs: Sequence[ExperimentConfig]) -> int:
     units = needed_units(s for config in configs for s in expand(config))
     record_stream(0, 1)
     for unit, spec in units.items():
-        with _collector_paused():
+        with collector_paused():
             _compile(unit, spec)
     return len(units)
