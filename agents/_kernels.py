@@ -317,7 +317,7 @@ def _step_group(rec, hist, st, it, layout, grp, idx, val, c, gamma):
     compiled tree serves the online step and the stream (compiled apart, the two trees cost
     a cold cache about 4% more of the learner's compiling). The transition is written out
     here rather than in an inlined function: numba copies an inlined function's IR twice per
-    call site, block by block with its whole scope (about 6% of the learner's compiling).
+    call site, block by block with its whole scope (about 5% of the learner's compiling).
     """
     counters = it[grp, COUNTERS]
     code = OK
@@ -378,9 +378,7 @@ def _step_group(rec, hist, st, it, layout, grp, idx, val, c, gamma):
         v = gst[PRED, g]
         delta = cums[g] + gamma * v_next[g] - v
         xc[g] = alpha * (v - v_old)
-        abs_c = abs(cums[g])
-        if abs_c > gst[MAX_ABS_C, g]:  # max() would compile an overload of its own
-            gst[MAX_ABS_C, g] = abs_c
+        gst[MAX_ABS_C, g] = max(gst[MAX_ABS_C, g], abs(cums[g]))
         # the increment of A is applied after e_tilde changes
         gst[PRED, g] = (delta + v - v_old) * s
     # e <- e + alpha (1 - gamma lam e.x) x, keeping theta unchanged (theta_tilde -= d A),
