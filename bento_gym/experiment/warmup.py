@@ -112,7 +112,7 @@ def synthetic_stream(spec: RunSpec, seed: int = 0) -> pd.DataFrame:
 
 @contextlib.contextmanager
 def collector_paused() -> Iterator[None]:
-    """Pause the garbage collector while numba compiles; it collects once afterwards.
+    """Pause the garbage collector while numba compiles; collections resume afterwards.
 
     Compiling a unit makes a few hundred collections' worth of short-lived objects; paused,
     a unit compiles about 5% faster (0.2 s of the learner's 3.4 s) for some 20 MB more at
@@ -133,18 +133,19 @@ def _compile(unit: Unit, spec: RunSpec) -> None:
     from bento_gym.experiment.tasks import make_learner, run_task
 
     part = unit[0]
-    if part == "learner":
-        learner = make_learner(spec, 2)
-        learner.run(np.zeros((2, 1), np.int64), np.zeros(2), spec.gvf.gamma)
-        learner.step(0.0, spec.gvf.gamma, np.zeros(1, np.int64))
-    elif part == "coder":
-        low, high = signal_bounds(spec.signals)
-        x = np.ascontiguousarray(np.linspace(low, high, 4))
-        coder = spec.entry.build(low, high, spec.coder_params)
-        coder.features_batch(x)
-        coder.features(x[0], coder.out_buffer())
-    else:
-        run_task(spec, synthetic_stream(spec))
+    with collector_paused():
+        if part == "learner":
+            learner = make_learner(spec, 2)
+            learner.run(np.zeros((2, 1), np.int64), np.zeros(2), spec.gvf.gamma)
+            learner.step(0.0, spec.gvf.gamma, np.zeros(1, np.int64))
+        elif part == "coder":
+            low, high = signal_bounds(spec.signals)
+            x = np.ascontiguousarray(np.linspace(low, high, 4))
+            coder = spec.entry.build(low, high, spec.coder_params)
+            coder.features_batch(x)
+            coder.features(x[0], coder.out_buffer())
+        else:
+            run_task(spec, synthetic_stream(spec))
 
 
 def compile_unit(unit: Unit, spec: RunSpec) -> bool:
@@ -155,8 +156,7 @@ def compile_unit(unit: Unit, spec: RunSpec) -> bool:
         has, say) returns False: it compiles later, in a real run, which reports its own errors.
     """
     try:
-        with collector_paused():
-            _compile(unit, spec)
+        _compile(unit, spec)
     except Exception:  # only a warm-up: the real run reports what is wrong
         return False
     return True
@@ -179,6 +179,5 @@ def warmup(configs: Sequence[ExperimentConfig]) -> int:
     units = needed_units(s for config in configs for s in expand(config))
     record_stream(0, 1)
     for unit, spec in units.items():
-        with collector_paused():
-            _compile(unit, spec)
+        _compile(unit, spec)
     return len(units)
