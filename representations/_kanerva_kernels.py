@@ -525,7 +525,6 @@ def _exact_dists(protos, u, index, m, out):  # pragma: no cover - compiled
     """
     d = u.shape[0]
     rows, B = 2 * d + 1, BLOCK
-    flat = protos
     zero = out.dtype.type(0.0)
     k = 0
     # Four candidates at a time: independent sums overlap (each keeps its order).
@@ -537,10 +536,10 @@ def _exact_dists(protos, u, index, m, out):  # pragma: no cover - compiled
         a0, a1, a2, a3 = zero, zero, zero, zero
         for j in range(d):
             uj = u[j]
-            e0 = flat[o0 + j] - uj
-            e1 = flat[o1 + j] - uj
-            e2 = flat[o2 + j] - uj
-            e3 = flat[o3 + j] - uj
+            e0 = protos[o0 + j] - uj
+            e1 = protos[o1 + j] - uj
+            e2 = protos[o2 + j] - uj
+            e3 = protos[o3 + j] - uj
             a0 += e0 * e0
             a1 += e1 * e1
             a2 += e2 * e2
